@@ -362,6 +362,62 @@ def test_reference_hdbscan_flags_far_points_and_keeps_training_ones():
     assert est.predict(np.array([[6.0, -6.0], [7.0, 5.0]]), [0, 1]).tolist() == ["fault"] * 2
 
 
+def test_reference_hdbscan_on_one_density_flags_far_points():
+    # one Gaussian blob of 20 windows: the hierarchy selects only the root, where the hdbscan
+    # library predicts every new point as noise with score 1 wherever it lies
+    rng = np.random.default_rng(3)
+    X = rng.normal(size=(20, 2))
+    g = np.repeat(np.arange(2), 10)
+    est = HDBSCANDiagnoser(reference="healthy").fit(X, None, g)
+    assert est.clusterer_.prediction_data_.cluster_tree.shape[0] == 0
+    far = est.diagnose(rng.normal(size=(10, 2)) + 6.0)
+    assert far.point_labels.tolist() == ["fault"] * 10
+    assert far.section_labels.tolist() == ["faulty"]
+    near = est.diagnose(rng.normal(size=(10, 2)))
+    assert near.section_labels.tolist() == ["healthy"]
+
+
+def test_root_only_glosh_scores_match_brute_force():
+    import hdbscan
+
+    from gearfault.diagnosis.estimators import _reference_scores
+
+    rng = np.random.default_rng(5)
+    X = rng.normal(size=(25, 2))
+    hd = hdbscan.HDBSCAN(
+        min_cluster_size=25, min_samples=4, allow_single_cluster=True, prediction_data=True
+    ).fit(X)
+    Q = rng.normal(scale=2.0, size=(40, 2))
+    lab, strength, scores = _reference_scores(hd, Q)
+    # brute force: library core distances of the training points, the new point's core distance
+    # = its 5th nearest training point (the library's prediction convention), nearest mutual
+    # reachability neighbour among its 8 nearest, λ_max of the root's condensed tree
+    d = cdist(Q, X)
+    order = np.sort(d, axis=1)
+    nearest = np.argsort(d, axis=1)[:, :8]
+    core_train = hd.prediction_data_.core_distances
+    direct = np.take_along_axis(d, nearest, 1)
+    mr = np.maximum(np.maximum(core_train[nearest], order[:, 4:5]), direct)
+    lam = 1.0 / mr.min(axis=1)
+    lam_max = hd.condensed_tree_.to_numpy()["lambda_val"].max()
+    assert np.allclose(scores, np.clip(1.0 - lam / lam_max, 0, 1), rtol=0, atol=1e-12)
+    assert np.allclose(strength, np.clip(lam / lam_max, 0, 1), rtol=0, atol=1e-12)
+    assert np.all(lab == 0)
+    # farther out, more of an outlier
+    radial = np.linalg.norm(Q, axis=1)
+    assert scores[radial > 4].min() > scores[radial < 0.5].max()
+
+
+def test_reference_section_label_needs_more_fault_windows_than_chance():
+    from gearfault.diagnosis.estimators import _beyond_chance
+
+    # Binomial(10, 0.01): P(X ≥ 1) = 0.0956, P(X ≥ 2) = 0.00427; Binomial(10, 0.05): P(X ≥ 3)
+    # = 0.0115, P(X ≥ 4) = 0.00103
+    assert not _beyond_chance(1, 10, 0.01) and _beyond_chance(2, 10, 0.01)
+    assert not _beyond_chance(3, 10, 0.05) and _beyond_chance(4, 10, 0.05)
+    assert not _beyond_chance(0, 10, 0.0)
+
+
 # ---------------------------------------------------------------------------------------------
 # validation and the scikit-learn contract
 # ---------------------------------------------------------------------------------------------

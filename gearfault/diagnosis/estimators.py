@@ -737,7 +737,8 @@ class _BaseDiagnoser(BaseEstimator):
             )
         else:
             fa = self.reference_cv_false_alarm_
-            share = max(0.02, 2.0 * fa) if np.isfinite(fa) else 0.02
+            # at most half the windows: a threshold above 1 could never be reached
+            share = min(max(0.02, 2.0 * fa), 0.5) if np.isfinite(fa) else 0.02
         self.section_fault_share_ = share
         self.chaos_rule_ = R.ChaosRule(sharpness=float(self.sharpness))
         self.chaos_rule_training_balanced_accuracy_ = float("nan")
@@ -818,11 +819,15 @@ class _BaseDiagnoser(BaseEstimator):
         s_share = np.empty(m)
         thr = float(self.section_fault_share_)
         s = float(self.sharpness)
+        p0 = self._window_false_alarm()
         for k, sl in enumerate(sections.slices()):
             share = float(np.mean(faults[sl]))
             s_share[k] = share
             q = float(_sigmoid(np.array(s * (math.log(share + 1e-12) - math.log(thr)))))
-            if share >= thr:
+            chance = self.section_fault_share is None and not _beyond_chance(
+                int(np.sum(faults[sl])), int(faults[sl].size), p0
+            )
+            if share >= thr and not chance:
                 s_lab[k], s_conf[k] = "faulty", max(q, 0.5)
             else:
                 s_lab[k], s_conf[k] = "healthy", max(1.0 - q, 0.5)
@@ -837,6 +842,15 @@ class _BaseDiagnoser(BaseEstimator):
             np.zeros(m),
             None,
         )
+
+    def _window_false_alarm(self) -> float:
+        """Per-window false-alarm rate a healthy recording is judged against (reference mode).
+
+        The larger of the target and the leave-one-group-out estimate of the fit.
+        """
+        fa = float(getattr(self, "reference_cv_false_alarm_", float("nan")))
+        target = float(self.false_alarm_rate)
+        return max(target, fa) if np.isfinite(fa) else target
 
     def predict(self, X: ArrayLike, groups: ArrayLike | None = None) -> NDArray[np.str_]:
         """Per-point labels ``periodic`` / ``fault`` / ``chaotic``."""
@@ -928,6 +942,26 @@ class _BaseDiagnoser(BaseEstimator):
             self.reference_cv_false_alarm_ = float(scalars["reference_cv_false_alarm_"])
         self._restore_specific(scalars, arrays)
         return self
+
+
+SECTION_CHANCE_LEVEL = 0.01
+"""Reference mode: a recording is faulty only if its count of fault windows has a binomial
+tail probability ≤ this under the healthy per-window false-alarm rate."""
+
+
+def _beyond_chance(n_fault: int, n_windows: int, false_alarm: float) -> bool:
+    """Whether ``n_fault`` fault windows of ``n_windows`` are unlikely from false alarms alone.
+
+    ``P(X ≥ n_fault) ≤`` :data:`SECTION_CHANCE_LEVEL` for X ~ Binomial(n_windows, false_alarm):
+    with a 1 % per-window false-alarm rate one fault window in ten is chance (P = 0.096), two
+    are not (P = 0.0043).
+    """
+    if n_fault == 0:
+        return False
+    from scipy.stats import binom
+
+    p = min(max(float(false_alarm), 0.0), 1.0)
+    return bool(binom.sf(n_fault - 1, n_windows, p) <= SECTION_CHANCE_LEVEL)
 
 
 def _search_from(d: dict[str, Any] | None) -> EpsSearch | None:
@@ -1169,6 +1203,68 @@ class DBSCANDiagnoser(_BaseDiagnoser):
             self.core_samples_ = np.asarray(arrays["core_samples_"], dtype=np.float64)
 
 
+def _reference_scores(
+    clusterer: Any, points: FloatArray
+) -> tuple[NDArray[np.int64], FloatArray, FloatArray]:
+    """Cluster label, membership strength and GLOSH outlier score of new points.
+
+    The hdbscan library's ``approximate_predict`` / ``approximate_predict_scores`` when the
+    condensed tree holds a cluster below the root.  When the root is the only cluster (one
+    density, the usual case for a few dozen healthy windows) the library predicts every new
+    point as noise with score 1 whatever its position; then the same quantities are computed
+    here with the library's own definitions: the nearest neighbour in mutual reachability
+    ``d_mr = max(core(x), core(j), d(x, j))`` among the ``2 min_samples`` nearest training
+    points (``core(x)`` = distance to the ``min_samples + 1``-th of them, as the library's
+    prediction does), ``λ = 1 / d_mr``, score ``(λ_max − λ) / λ_max`` and strength
+    ``min(λ / λ_max, 1)`` with ``λ_max`` the largest λ of the root's condensed tree.
+
+    Parameters
+    ----------
+    clusterer : hdbscan.HDBSCAN
+        Fitted with ``prediction_data=True``.
+    points : ndarray, shape (n, n_coords)
+        New points, in the units of the fit.
+
+    Returns
+    -------
+    labels : ndarray of int
+        Cluster id (0 for the root-only case), −1 for noise.
+    strength : ndarray
+        Membership strength in [0, 1].
+    scores : ndarray
+        GLOSH outlier score in [0, 1] (NaN replaced by 1: an unplaceable point is an outlier).
+    """
+    import hdbscan
+
+    data = clusterer.prediction_data_
+    if data.cluster_tree.shape[0] > 0:
+        lab, strength = hdbscan.approximate_predict(clusterer, points)
+        scores = np.asarray(hdbscan.approximate_predict_scores(clusterer, points), dtype=float)
+        return (
+            np.asarray(lab, dtype=np.int64),
+            np.asarray(strength, dtype=np.float64),
+            np.nan_to_num(scores, nan=1.0),
+        )
+    n_train = int(data.raw_data.shape[0])
+    min_samples = int(clusterer.min_samples or clusterer.min_cluster_size)
+    k = min(2 * min_samples, n_train)
+    dist, idx = data.tree.query(np.asarray(points, dtype=np.float64), k=k)
+    dist = np.asarray(dist, dtype=np.float64).reshape(len(points), k)
+    idx = np.asarray(idx).reshape(len(points), k)
+    own_core = dist[:, min(min_samples, k - 1)][:, None]
+    reach = np.maximum(np.maximum(np.asarray(data.core_distances)[idx], own_core), dist)
+    best = reach.min(axis=1)
+    lam = np.where(best > 0.0, 1.0 / np.where(best > 0.0, best, 1.0), np.inf)
+    tree = clusterer.condensed_tree_._raw_tree
+    lam_max = float(np.max(tree["lambda_val"])) if tree.shape[0] else 0.0
+    if not (lam_max > 0.0 and np.isfinite(lam_max)):
+        zeros = np.zeros(len(points))
+        return np.zeros(len(points), dtype=np.int64), np.ones(len(points)), zeros
+    scores = np.clip((lam_max - lam) / lam_max, 0.0, 1.0)
+    strength = np.clip(lam / lam_max, 0.0, 1.0)
+    return np.zeros(len(points), dtype=np.int64), strength, scores
+
+
 class HDBSCANDiagnoser(_BaseDiagnoser):
     """HDBSCAN-based diagnoser (``hdbscan`` library: GLOSH outlier scores, approximate_predict).
 
@@ -1264,7 +1360,8 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
 
         When the hierarchy selects no cluster at all (a few dozen windows can all end up as
         noise), the root is taken as the one cluster (``min_cluster_size`` = all points):
-        the healthy reference is, by definition, one density.
+        the healthy reference is, by definition, one density.  The library cannot predict
+        with a root-only tree; :func:`_reference_scores` then does it.
         """
         hd = self._hdbscan(True).fit(z)
         if np.all(np.asarray(hd.labels_) < 0):
@@ -1331,8 +1428,6 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
     def _fit_reference_density(
         self, z: FloatArray, groups: NDArray[np.generic], fault_z: FloatArray | None
     ) -> dict[str, Any]:
-        import hdbscan
-
         if z.shape[0] < self.min_cluster_size:
             raise ValueError(
                 f"HDBSCAN needs at least min_cluster_size = {self.min_cluster_size} healthy "
@@ -1345,9 +1440,9 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
             if train.shape[0] < self.min_cluster_size:
                 continue
             hd = self._reference_clusterer(train)
-            lab, _ = hdbscan.approximate_predict(hd, z[held])
-            held_labels.append(np.asarray(lab))
-            held_scores.append(np.asarray(hdbscan.approximate_predict_scores(hd, z[held])))
+            lab, _, score = _reference_scores(hd, z[held])
+            held_labels.append(lab)
+            held_scores.append(score)
         alpha = float(self.false_alarm_rate)
         if held_scores:
             lab = np.concatenate(held_labels)
@@ -1368,12 +1463,7 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
         return {"cv_false_alarm": cv_fa, "search": None}
 
     def _reference_predict(self, z: FloatArray) -> tuple[NDArray[np.bool_], FloatArray]:
-        import hdbscan
-
-        _, strength = hdbscan.approximate_predict(self.clusterer_, z)
-        scores = np.nan_to_num(
-            np.asarray(hdbscan.approximate_predict_scores(self.clusterer_, z)), nan=1.0
-        )
+        _, strength, scores = _reference_scores(self.clusterer_, z)
         g = self.glosh_threshold_
         faults = scores > g
         over = np.clip((scores - g) / max(1.0 - g, 1e-9), 0.0, 1.0)
