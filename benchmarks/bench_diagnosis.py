@@ -9,6 +9,11 @@
 ``python benchmarks/bench_diagnosis.py --real``
     Leave-one-load-out on the SpectraQuest recordings, several feature sets and false-alarm
     targets, both diagnosers.
+``python benchmarks/bench_diagnosis.py --detectability``
+    Whether a crack is visible in a regular mesh section at all: the tooth-lock F test
+    (one-way ANOVA of the phase-plane points by phase, over the averaging period the
+    diagnosers choose: one or a few revolutions) per held-out set and crack depth; the
+    p-values say what no section classifier can find, whatever its rule.
 ``python benchmarks/bench_diagnosis.py --timing``
     Fit/predict timings on the reference set, and the per-section DBSCAN against
     scikit-learn's on the same averaged revolutions (same-run ratio).
@@ -90,6 +95,47 @@ def real() -> None:
                 )
 
 
+def detectability() -> None:
+    from scipy.stats import f as fisher
+
+    from gearfault.diagnosis.evaluate import load_sections
+    from gearfault.diagnosis.inputs import split_sections
+    from gearfault.diagnosis.rules import section_descriptors
+    from gearfault.diagnosis.scaling import estimate_rate, scale_section
+
+    reference = load_sections(DATASETS / "reference")
+    ref_secs = split_sections(reference.X.shape[0], reference.groups, min_rows=5)
+    rate = estimate_rate([reference.X[sl] for sl in ref_secs.slices()])
+    print("| set | crack depth [mm] | regular sections | median p | max p | p < 1e-3 |")
+    print("|---|---|---|---|---|---|")
+    for name in ("reference", "heldout_operating", "heldout_depth", "heldout_noise"):
+        data = load_sections(DATASETS / name)
+        secs = split_sections(data.X.shape[0], data.groups, min_rows=5)
+        z = int(data.strobes_per_revolution)
+        by_depth: dict[float, list[float]] = {}
+        for sid, sl in zip(secs.ids, secs.slices(), strict=True):
+            run = data.runs.loc[sid]
+            if bool(run["chaotic"]):
+                continue
+            u = scale_section(data.X[sl], "phase-plane", rate)
+            _, avg = section_descriptors(u, z)  # averaging period as the diagnosers choose it
+            n, d = u.shape
+            period = avg.points.shape[0]
+            stat = avg.lock_statistic
+            p = (
+                float(fisher.sf(stat, d * (period - 1), d * (n - period)))
+                if np.isfinite(stat)
+                else 0.0
+            )
+            by_depth.setdefault(round(float(run["crack_depth"]) * 1e3, 3), []).append(p)
+        for depth, ps in sorted(by_depth.items()):
+            a = np.array(ps)
+            print(
+                f"| {name} | {depth:g} | {a.size} | {np.median(a):.2g} | {a.max():.2g} | "
+                f"{np.mean(a < 1e-3):.0%} |"
+            )
+
+
 def timing() -> None:
     from scipy.spatial.distance import cdist
     from sklearn.cluster import DBSCAN
@@ -162,6 +208,7 @@ def main() -> None:
         ],
     )
     parser.add_argument("--real", action="store_true")
+    parser.add_argument("--detectability", action="store_true")
     parser.add_argument("--timing", action="store_true")
     args = parser.parse_args()
     warnings.filterwarnings("ignore", category=RuntimeWarning)
@@ -169,6 +216,8 @@ def main() -> None:
         study(args.splits)
     if args.real:
         real()
+    if args.detectability:
+        detectability()
     if args.timing:
         timing()
 
