@@ -6,6 +6,7 @@
 * :mod:`.scaling` — phase-plane and robust normalisation;
 * :mod:`.evaluate`, :mod:`.baselines` — splits, metrics, k-means / sideband / gradient boosting;
 * :mod:`.realdata` — window features of recordings, leave-one-load-out;
+* :mod:`.nested` — nested leave-one-load-out (configuration chosen on the training loads);
 * :mod:`.modelfile` — model files (JSON + npz) with their card.
 
 Nothing below this stage imports it; importing the package itself imports nothing heavy.
