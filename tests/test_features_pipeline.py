@@ -123,3 +123,25 @@ def test_pipeline_errors(tmp_path: Path) -> None:
     np.save(path, np.column_stack([x, np.ones(N)]))
     with pytest.raises(ValueError, match="channel '1' is constant"):
         list(file_window_features(path, RevolutionSource("period", period=FS / F_R), teeth=Z))
+
+
+@pytest.mark.parametrize("rate_error", [-3e-12, 3e-12])
+def test_rate_read_from_a_time_column_does_not_change_the_windows(rate_error: float) -> None:
+    # 672 samples per revolution exactly; a rate derived from a time column is off by ~1e-12,
+    # which must neither shorten the synchronous average to 671 samples nor lose the last window
+    fs = 112_000.0
+    f_r = fs / 672
+    n = 672 * 40
+    ph = f_r * np.arange(n) / fs
+    rng = np.random.default_rng(0)
+    x = (1 + 0.2 * np.cos(2 * np.pi * ph)) * np.cos(2 * np.pi * 21 * ph)
+    x += 0.01 * rng.standard_normal(n)
+    src = RevolutionSource("speed", shaft_frequency=f_r)
+    exact = window_features(x, src, teeth=21, fs=fs, window_revolutions=5, channels=["a"])
+    off = window_features(
+        x, src, teeth=21, fs=fs * (1 + rate_error), window_revolutions=5, channels=["a"]
+    )
+    assert len(exact) == len(off) == 8
+    for a, b in zip(exact, off, strict=True):
+        assert b["a.fm4"] == pytest.approx(a["a.fm4"], rel=1e-6)  # 671 samples: 1e-3
+        assert b["a.sideband_index"] == pytest.approx(a["a.sideband_index"], rel=1e-6)

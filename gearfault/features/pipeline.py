@@ -53,7 +53,7 @@ from gearfault.features.speed import (
     RevolutionMarks,
     estimate_period,
 )
-from gearfault.features.tsa import time_synchronous_average
+from gearfault.features.tsa import end_tolerance, time_synchronous_average
 from gearfault.params import check_choice, check_int, check_range
 
 __all__ = [
@@ -184,7 +184,7 @@ def _stream_windows(
                 break
             buf = np.concatenate((buf, chunk.reshape(chunk.shape[0], -1)), axis=0)
         buf_end = buf_start + buf.shape[0]
-        if p1 > buf_end + 1e-9:
+        if p1 > buf_end + end_tolerance(buf_end):
             return  # the file ended inside this window
         lo = max(buf_start, math.floor(p0) - _MARGIN)
         hi = min(buf_end, need_end)
@@ -345,7 +345,11 @@ def _require_one_window(
 ) -> None:
     end = mark_at(opts.window_revolutions * ppr)
     first = mark_at(0)
-    if end is None or first is None or (n_samples is not None and end > n_samples + 1e-9):
+    if (
+        end is None
+        or first is None
+        or (n_samples is not None and end > n_samples + end_tolerance(n_samples))
+    ):
         period = None
         if first is not None and mark_at(ppr) is not None:
             period = float(mark_at(ppr)) - first  # type: ignore[arg-type]

@@ -39,6 +39,7 @@ __all__ = [
     "band_signal",
     "derived_signals",
     "difference_signal",
+    "end_tolerance",
     "order_bins",
     "regular_signal",
     "residual_signal",
@@ -71,6 +72,15 @@ class SynchronousAverage:
     period: float
 
 
+def end_tolerance(n_samples: int) -> float:
+    """How far past the last sample a revolution mark may fall [samples].
+
+    Mark positions computed from a rate that was read from a time column carry relative
+    errors of ~1e-12; 1e-6 + 1e-9 n samples accepts those and nothing a reader could see.
+    """
+    return 1e-6 + 1e-9 * float(n_samples)
+
+
 def angular_resample(
     x: ArrayLike, marks: RevolutionMarks, samples_per_revolution: int | None = None
 ) -> NDArray[np.float64]:
@@ -83,8 +93,8 @@ def angular_resample(
     marks : RevolutionMarks
         Sample positions of the revolution (or sub-revolution) pulses.
     samples_per_revolution : int, optional
-        Angular samples per revolution; default ``floor`` of the mean period, so the angular
-        sampling rate never exceeds the original one.
+        Angular samples per revolution; default ``floor`` of the mean period (to 1e-6 of a
+        sample), so the angular sampling rate never exceeds the original one.
 
     Returns
     -------
@@ -101,12 +111,13 @@ def angular_resample(
     if n_rev < 1:
         raise ValueError("the revolution marks hold no whole revolution")
     ns = (
-        max(4, math.floor(marks.mean_period))
+        # a rate read from a time column is off by ~1e-12: 671.9999999978 samples is 672
+        max(4, math.floor(marks.mean_period + 1e-6))
         if samples_per_revolution is None
         else check_int("", "samples_per_revolution", samples_per_revolution, 4, 1 << 24)
     )
     pos = marks.positions[: n_rev * ppr + 1]
-    if pos[0] < 0 or pos[-1] > n + 1e-9:
+    if pos[0] < 0 or pos[-1] > n + end_tolerance(n):
         raise ValueError(
             f"revolution marks span samples {pos[0]:g}…{pos[-1]:g}, outside the signal's "
             f"{n} samples"
