@@ -182,3 +182,16 @@ def test_train_on_healthy_recordings_and_diagnose_a_broken_one(
     assert main(["diagnose", "--model", str(out), str(RECORDINGS / "b30hz20.csv.gz")]) == 0
     first = capsys.readouterr().out.splitlines()
     assert any("recording b30hz20.csv.gz: faulty" in line for line in first)
+
+
+def test_section_model_refuses_recording_flags(
+    model: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    for flag, value in (("--rpm", "10000"), ("--fs", "112000")):
+        assert main(["diagnose", "--model", str(model), str(HELDOUT), flag, value]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1
+        assert f"{flag} applies to recordings; this model (ref-hdbscan.json) judges" in err
+    rc = main(["train", "--data", str(HELDOUT), "--method", "dbscan", "--out", "x", "--rpm", "1"])
+    assert rc == 2
+    assert "--rpm applies to --recordings" in capsys.readouterr().err

@@ -183,3 +183,45 @@ def test_one_line_errors(
         ["features", str(tmp_path / "flat.npy"), "--period", "320", *base], capsys
     )
     assert not out.exists()  # nothing half-written
+
+
+def test_rpm_takes_the_rate_from_a_time_column(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "timed.csv"
+    t = np.arange(N) / FS
+    np.savetxt(path, np.column_stack([t, ACC]), delimiter=",", header="time,acc", comments="",
+               fmt=("%.12g", "%.17g"))  # fmt: skip
+    out = tmp_path / "f.csv"
+    argv = ["features", str(path), "--rpm", str(F_R * 60), "--teeth", str(Z),
+            "--window-revs", "9", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    rows = _read(out)
+    assert len(rows) == REVS // 9
+    for row in rows:  # fs = 1 / the time step, period = fs·60/rpm = 320 samples
+        assert float(row["period_samples"]) == pytest.approx(FS / F_R, rel=1e-9)
+        assert float(row["shaft_frequency_hz"]) == pytest.approx(F_R, rel=1e-9)
+    # the same rows as the library's at the rate the file states (1 / its time step)
+    from gearfault.features.signals import probe_recording
+
+    stated = probe_recording(path).sampling_rate
+    assert stated == pytest.approx(FS, rel=1e-12)
+    ref = window_features(
+        ACC,
+        RevolutionSource("speed", shaft_frequency=F_R),
+        teeth=Z,
+        fs=stated,
+        window_revolutions=9,
+        channels=["acc"],
+    )
+    for got, want in zip(rows, ref, strict=True):
+        for key in ("acc.sideband_level_factor", "acc.fm4", "acc.rms"):
+            assert float(got[key]) == pytest.approx(want[key], rel=1e-9), key
+    # a contradicting --fs is refused; without a time column the rate is truly unknown
+    assert main([*argv, "--fs", "9000"]) == 2
+    assert "fs = 9000 Hz contradicts the sampling rate 8000 Hz" in capsys.readouterr().err
+    np.save(tmp_path / "acc.npy", ACC)
+    assert main(["features", str(tmp_path / "acc.npy"), "--rpm", "1500", "--teeth", "21",
+                 "--out", str(out)]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "acc.npy states none" in err and "give --fs HZ" in err

@@ -33,6 +33,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--max-plots", type=int, default=6, metavar="N", help="sections in the figure (datasets)"
     )
+    g = parser.add_argument_group(
+        "recordings",
+        "Revolutions are found as the model's training recordings' were (stored in the "
+        "model); give --rpm (and --fs) for a recording at another speed (or rate).",
+    )
+    g.add_argument(
+        "--rpm",
+        type=float,
+        metavar="RPM",
+        help="shaft speed of this recording [r/min] (overrides the model's speed or estimate)",
+    )
+    g.add_argument(
+        "--fs",
+        type=float,
+        metavar="HZ",
+        help="sampling rate of this recording [Hz] (default: the model's stored rate, or the "
+        "rate the file states when it differs)",
+    )
 
 
 def _response_section(path: Path, coordinates: list[str]) -> Any | None:
@@ -53,6 +71,49 @@ def _response_section(path: Path, coordinates: list[str]) -> Any | None:
     return np.asarray(resp.mesh_strobe_state)[:, idx]
 
 
+def recording_options_for(
+    path: Path, stored: dict[str, Any], args: argparse.Namespace
+) -> dict[str, Any]:
+    """The model's window-feature options for ``path``, with ``--rpm``/``--fs`` applied.
+
+    ``--rpm`` replaces the stored speed (or the period estimate: a known speed is the more
+    exact way to the same revolutions).  The sampling rate is ``--fs``; else the model's
+    stored ``fs`` when the file states none or agrees with it to 1e-6 (a rate read from a
+    time column is rounded: the stored one keeps the revolutions as in training); else the
+    rate the file states (a recording at another rate than the training recordings').
+    """
+    import math
+
+    from gearfault.cli._speed import checked_fs, rpm_to_shaft_frequency, stated_sampling_rate
+    from gearfault.diagnosis.realdata import RECORDING_OPTIONS
+
+    options = dict(stored)
+    fs = checked_fs(args.fs)
+    if args.rpm is not None:
+        shaft_frequency = rpm_to_shaft_frequency(args.rpm)
+        for key in ("min_period", "max_period"):
+            options.pop(key, None)
+        options.update(revolution_source="speed", shaft_frequency=shaft_frequency)
+    kind = options.get("revolution_source", RECORDING_OPTIONS["revolution_source"])
+    speed = kind == "speed" or (kind is None and options.get("shaft_frequency") is not None)
+    if fs is not None:
+        options["fs"] = fs
+        return options
+    stated = stated_sampling_rate(path)
+    stored_fs = options.get("fs")
+    if stated is not None and (
+        stored_fs is None or not math.isclose(float(stored_fs), stated, rel_tol=1e-6)
+    ):
+        options["fs"] = None  # the file's own rate (a recording at another rate)
+    elif stated is None and stored_fs is None and speed:
+        what = "--rpm" if args.rpm is not None else "the model's known speed"
+        raise ValueError(
+            f"{what} needs the sampling rate: {path} states none (no time column, WAV "
+            "header or fs entry) and the model stores none; give --fs HZ"
+        )
+    return options
+
+
 def run(args: argparse.Namespace) -> int:
     """Diagnose and report."""
     import json
@@ -68,8 +129,15 @@ def run(args: argparse.Namespace) -> int:
     spec = model.input
     path = Path(args.input)
     truth = None
+    recording: dict[str, Any] | None = None
     plot_sections: list[dict[str, Any]] = []
     if spec.get("kind") == "section":
+        for flag in ("--rpm", "--fs"):
+            if getattr(args, flag[2:]) is not None:
+                raise ValueError(
+                    f"{flag} applies to recordings; this model ({model.path.name}) judges "
+                    "Poincaré sections"
+                )
         coords = [str(c) for c in spec.get("coordinates", ["y1", "v_y1"])]
         if path.is_dir():
             from gearfault.diagnosis.evaluate import load_sections
@@ -110,7 +178,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         from gearfault.diagnosis.realdata import recording_windows
 
-        frame = recording_windows(path, spec.get("recording_options"))
+        options = recording_options_for(path, spec.get("recording_options") or {}, args)
+        frame = recording_windows(path, options)
         cols = [str(c) for c in spec["feature_columns"]]
         missing = [c for c in cols if c not in frame.columns]
         if missing:
@@ -123,24 +192,61 @@ def run(args: argparse.Namespace) -> int:
         d = est.diagnose(X, np.zeros(X.shape[0], dtype=np.int64))
         table = pd.DataFrame(
             {
-                "window": frame["window"].to_numpy() if "window" in frame else np.arange(len(X)),
+                "window": (
+                    frame["window"].to_numpy().astype(np.int64)
+                    if "window" in frame
+                    else np.arange(len(X))
+                ),
                 "label": d.point_labels,
                 "confidence": d.point_confidence,
             }
         )
+        n_fault = int(np.sum(d.point_labels == "fault"))
+        period = float(frame["period_samples"].mean())
+        first = frame.iloc[0]  # its shaft frequency is fs / its period
+        rate = float(first["shaft_frequency_hz"]) * float(first["period_samples"])
+        kind = str(
+            options.get("revolution_source")
+            or ("estimate" if options.get("shaft_frequency") is None else "speed")
+        )
+        how = (
+            f"speed {float(options['shaft_frequency']) * 60.0:.6g} r/min"
+            if kind == "speed"
+            else "estimated period"
+        )
         print(
             f"recording {path.name}: {d.section_labels[0]} "
             f"(confidence {d.section_confidence[0]:.2f}, fault windows "
-            f"{d.fault_share[0]:.0%})"
+            f"{n_fault}/{len(X)} = {d.fault_share[0]:.0%}; revolutions: {how}, "
+            f"{period:.6g} samples" + (f" at {rate:.6g} Hz)" if np.isfinite(rate) else ")")
         )
         points = {"labels": d.point_labels.tolist()}
+        recording = {
+            "file": str(path),
+            "model": str(model.path),
+            "verdict": str(d.section_labels[0]),
+            "confidence": float(d.section_confidence[0]),
+            "fault_share": float(d.fault_share[0]),
+            "windows": len(X),
+            "fault_windows": n_fault,
+            "window_revolutions": int(first["revolutions"]),
+            "revolution_source": kind,
+            "period_samples": period,
+            "sampling_rate_hz": rate if np.isfinite(rate) else None,
+            "shaft_frequency_hz": float(options["shaft_frequency"]) if kind == "speed" else None,
+        }
     with pd.option_context("display.width", 160, "display.max_rows", 500):
         print(table.to_string(index=False, float_format=lambda v: f"{v:.3g}"))
     if args.csv:
         with atomic_path(args.csv) as tmp:
             table.to_csv(tmp, index=False)
     if args.json:
-        doc = {"sections": json.loads(table.to_json(orient="records")), "points": points}
+        doc: dict[str, Any] = {
+            "sections": json.loads(table.to_json(orient="records")),
+            "points": points,
+        }
+        if recording is not None:
+            doc["recording"] = recording
         atomic_write_text(args.json, json.dumps(doc, indent=2) + "\n")
     if args.plot:
         if not plot_sections:

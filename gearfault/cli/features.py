@@ -11,9 +11,19 @@ HELP = "condition indicators (TSA, FM4, NA4, sidebands, …) of a recording, per
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Flags of ``gearfault features``."""
     parser.add_argument("signal", metavar="SIGNAL", help="recording: .csv[.gz], .wav, .npy, .npz")
-    parser.add_argument("--fs", type=float, metavar="HZ", help="sampling rate [Hz]")
+    parser.add_argument(
+        "--fs",
+        type=float,
+        metavar="HZ",
+        help="sampling rate [Hz] (default: the file's own: CSV time column, WAV, NPZ fs)",
+    )
     speed = parser.add_mutually_exclusive_group(required=True)
-    speed.add_argument("--rpm", type=float, metavar="RPM", help="shaft speed [r/min] (needs fs)")
+    speed.add_argument(
+        "--rpm",
+        type=float,
+        metavar="RPM",
+        help="shaft speed [r/min] (with --fs or the file's rate)",
+    )
     speed.add_argument("--tach", metavar="COL", help="tachometer channel (name or index)")
     speed.add_argument(
         "--period", type=float, metavar="SAMPLES", help="known revolution period [samples]"
@@ -55,17 +65,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Compute the windows' indicators and write them to ``--out``."""
     import csv
-    import math
 
+    from gearfault.cli._speed import (
+        checked_fs,
+        checked_period_bracket,
+        rpm_to_shaft_frequency,
+        stated_sampling_rate,
+    )
     from gearfault.features.pipeline import RevolutionSource, file_window_features
     from gearfault.fileio import atomic_path
 
+    checked_fs(args.fs)
     if args.rpm is not None:
-        if args.fs is None:
-            raise ValueError("--rpm needs the sampling rate: give --fs (or use --estimate-period)")
-        if not (math.isfinite(args.rpm) and args.rpm > 0):
-            raise ValueError(f"--rpm = {args.rpm:g} is out of range; allowed (0, inf) r/min")
-        source = RevolutionSource("speed", shaft_frequency=args.rpm / 60.0)
+        shaft_frequency = rpm_to_shaft_frequency(args.rpm)
+        header = False if args.no_header else None
+        if (
+            args.fs is None
+            and stated_sampling_rate(args.signal, delimiter=args.delimiter, header=header) is None
+        ):
+            raise ValueError(
+                f"--rpm needs the sampling rate: {args.signal} states none (no time column, "
+                "WAV header or fs entry); give --fs HZ (or use --estimate-period)"
+            )
+        source = RevolutionSource("speed", shaft_frequency=shaft_frequency)
     elif args.tach is not None:
         source = RevolutionSource(
             "tachometer", tach_channel=args.tach, pulses_per_revolution=args.pulses_per_rev
@@ -73,9 +95,8 @@ def run(args: argparse.Namespace) -> int:
     elif args.period is not None:
         source = RevolutionSource("period", period=args.period)
     else:
-        source = RevolutionSource(
-            "estimate", min_period=args.min_period, max_period=args.max_period
-        )
+        low, high = checked_period_bracket(args.min_period, args.max_period)
+        source = RevolutionSource("estimate", min_period=low, max_period=high)
     rows = list(
         file_window_features(
             args.signal,

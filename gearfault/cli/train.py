@@ -58,7 +58,32 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--sideband-spacing", type=int, default=5, metavar="ORDERS")
     g.add_argument("--window-revs", type=int, default=4, metavar="N")
     g.add_argument("--channels", nargs="+", default=["a1"], metavar="CH")
-    g.add_argument("--min-period", type=float, default=320.0, metavar="SAMPLES")
+    g.add_argument(
+        "--rpm",
+        type=float,
+        metavar="RPM",
+        help="known shaft speed of every recording [r/min]: revolutions from the speed "
+        "(default: the period is estimated from the signal)",
+    )
+    g.add_argument(
+        "--fs",
+        type=float,
+        metavar="HZ",
+        help="sampling rate [Hz] for --rpm (default: the rate each file states, e.g. a CSV "
+        "time column)",
+    )
+    g.add_argument(
+        "--min-period",
+        type=float,
+        metavar="SAMPLES",
+        help="period estimate: shortest period searched (default 320)",
+    )
+    g.add_argument(
+        "--max-period",
+        type=float,
+        metavar="SAMPLES",
+        help="period estimate: longest period searched (default: a third of the record)",
+    )
     g.add_argument("--no-log", action="store_true", help="use the features without logarithm")
 
 
@@ -82,6 +107,13 @@ def run(args: argparse.Namespace) -> int:
 
     card: dict[str, object] = {"created_with": f"gearfault {__version__}", "method": args.method}
     if args.data is not None:
+        given = [f for f, v in (("--rpm", args.rpm), ("--fs", args.fs),
+                                ("--min-period", args.min_period),
+                                ("--max-period", args.max_period)) if v is not None]  # fmt: skip
+        if given:
+            raise ValueError(
+                f"{given[0]} applies to --recordings; a dataset's sections need no revolutions"
+            )
         from gearfault.diagnosis.evaluate import (
             EstimatorMethod,
             load_sections,
@@ -125,16 +157,20 @@ def run(args: argparse.Namespace) -> int:
         from gearfault.diagnosis.realdata import DEFAULT_FEATURES, recording_windows
 
         features = tuple(args.features.split(",")) if args.features else DEFAULT_FEATURES
-        options = {
-            "teeth": args.teeth,
-            "sideband_spacing": args.sideband_spacing,
-            "window_revolutions": args.window_revs,
-            "channels": list(args.channels),
-            "min_period": args.min_period,
-        }
-        parts, groups = [], []
+        options = recording_options(args)
+        est = _estimator(args, reference="healthy")
+        need = int(est.get_params()["min_samples"])  # type: ignore[attr-defined]
+        parts, groups, periods = [], [], []
         for k, path in enumerate(args.recordings):
             frame = recording_windows(path, options)
+            if len(frame) < need:
+                raise ValueError(
+                    f"{path} gives {len(frame)} window(s) of {args.window_revs} revolutions; "
+                    f"training needs at least min_samples = {need} per recording (lower "
+                    "--window-revs or give longer recordings)"
+                )
+            periods.append(float(frame["period_samples"].mean()))
+            print(f"  {path}: {len(frame)} windows, revolution period {periods[-1]:.6g} samples")
             missing = [c for c in features if c not in frame.columns]
             if missing:
                 raise ValueError(
@@ -149,7 +185,6 @@ def run(args: argparse.Namespace) -> int:
             parts.append(x)
             groups.append(np.full(x.shape[0], k))
         X = np.vstack(parts)
-        est = _estimator(args, reference="healthy")
         est.fit(X, None, np.concatenate(groups))  # type: ignore[attr-defined]
         input_spec = {
             "kind": "features",
@@ -164,6 +199,8 @@ def run(args: argparse.Namespace) -> int:
             "points_sha256": hashlib.sha256(np.ascontiguousarray(X).tobytes()).hexdigest(),
             "n_points": int(X.shape[0]),
             "n_sections": len(args.recordings),
+            "windows_per_recording": [int(g.size) for g in groups],
+            "period_samples": periods,
             "labels_used": False,
         }
         card["heldout_scores"] = {}
@@ -184,6 +221,52 @@ def run(args: argparse.Namespace) -> int:
             f"{s['section_macro_f1']:.3f}"
         )
     return 0
+
+
+def recording_options(args: argparse.Namespace) -> dict[str, object]:
+    """The window-feature options of ``--recordings`` (stored in the model file).
+
+    A known speed (``--rpm``, with ``--fs`` or the sampling rate every file states) gives
+    ``revolution_source = "speed"``; otherwise the period is estimated in
+    ``[--min-period, --max-period]`` samples.  Keys of
+    :data:`gearfault.diagnosis.realdata.RECORDING_OPTIONS`.
+    """
+    from gearfault.cli._speed import (
+        checked_fs,
+        checked_period_bracket,
+        rpm_to_shaft_frequency,
+        stated_sampling_rate,
+    )
+
+    options: dict[str, object] = {
+        "teeth": args.teeth,
+        "sideband_spacing": args.sideband_spacing,
+        "window_revolutions": args.window_revs,
+        "channels": list(args.channels),
+    }
+    fs = checked_fs(args.fs)
+    if args.rpm is None:  # (a sampling rate then only converts the period to a frequency)
+        low, high = checked_period_bracket(
+            320.0 if args.min_period is None else args.min_period, args.max_period
+        )
+        options.update(revolution_source="estimate", min_period=low, max_period=high, fs=fs)
+        return options
+    shaft_frequency = rpm_to_shaft_frequency(args.rpm)
+    for flag, value in (("--min-period", args.min_period), ("--max-period", args.max_period)):
+        if value is not None:
+            raise ValueError(
+                f"{flag} brackets the period estimate; with --rpm the period is "
+                "fs·60/rpm samples (leave it out)"
+            )
+    if fs is None:
+        for path in args.recordings:
+            if stated_sampling_rate(path) is None:
+                raise ValueError(
+                    f"--rpm needs the sampling rate: {path} states none (no time column, WAV "
+                    "header or fs entry); give --fs HZ"
+                )
+    options.update(revolution_source="speed", shaft_frequency=shaft_frequency, fs=fs)
+    return options
 
 
 def _summary(m: dict[str, object]) -> dict[str, object]:

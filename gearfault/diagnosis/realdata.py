@@ -43,8 +43,20 @@ RECORDING_OPTIONS: dict[str, Any] = {
     "window_revolutions": 4,
     "channels": ["a1"],
     "min_period": 320.0,
+    "max_period": None,
+    "revolution_source": None,
+    "shaft_frequency": None,
+    "fs": None,
 }
-"""Window-feature options for the SpectraQuest recordings (docs/notes/features.md)."""
+"""Window-feature options for the SpectraQuest recordings (docs/notes/features.md).
+
+``teeth`` mesh order per revolution; ``sideband_spacing`` [orders]; ``window_revolutions``
+revolutions per window; ``channels`` channel names; ``revolution_source`` ``"estimate"``
+(the period is estimated from the first channel in ``[min_period, max_period]`` [samples])
+or ``"speed"`` (a known constant ``shaft_frequency`` [Hz] and the sampling rate: ``fs`` [Hz],
+or the rate the file states, e.g. a CSV time column); ``None`` means ``"speed"`` when
+``shaft_frequency`` is given, ``"estimate"`` otherwise.  Model files of ``gearfault train
+--recordings`` store these options; older ones hold only the first five."""
 
 DEFAULT_FEATURES: tuple[str, ...] = ("a1.sideband_level_factor", "a1.sideband_index")
 """The two indicators that separate healthy from broken windows at every load on channel a1
@@ -79,23 +91,86 @@ def recording_windows(path: str | Path, options: dict[str, Any] | None = None) -
     path : str or Path
         A recording file (CSV, gzip CSV, WAV, NPZ; :mod:`gearfault.features.signals`).
     options : dict, optional
-        ``teeth``, ``sideband_spacing``, ``window_revolutions``, ``channels``, ``min_period``
-        (default :data:`RECORDING_OPTIONS`).
+        Any of the keys of :data:`RECORDING_OPTIONS` (the defaults for those not given):
+        ``teeth``, ``sideband_spacing`` [orders], ``window_revolutions``, ``channels``, and how
+        revolutions are found — ``min_period``/``max_period`` [samples] for the period
+        estimate, or ``shaft_frequency`` [Hz] with ``fs`` [Hz] (``fs`` may be left out when
+        the file states its sampling rate) for a known speed.
+
+    Raises
+    ------
+    ValueError
+        An unknown option key, a value out of range, a period bracket other than the default
+        given with a known speed, or a known speed for a file without a sampling rate and no
+        ``fs``.
     """
     import pandas as pd
 
+    from gearfault.features.checks import check_sampling_rate
     from gearfault.features.pipeline import RevolutionSource, file_window_features
+    from gearfault.features.signals import probe_recording
+    from gearfault.params import check_choice, check_range
 
-    opts = {**RECORDING_OPTIONS, **(options or {})}
-    source = RevolutionSource("estimate", min_period=float(opts["min_period"]))
+    given = dict(options or {})
+    unknown = sorted(set(given) - set(RECORDING_OPTIONS))
+    if unknown:
+        raise ValueError(
+            f"recording option {unknown[0]!r} is unknown; allowed: {', '.join(RECORDING_OPTIONS)}"
+        )
+    opts = {**RECORDING_OPTIONS, **given}
+    owner = "recording_options"
+    kind = opts["revolution_source"]
+    if kind is None:
+        kind = "estimate" if opts["shaft_frequency"] is None else "speed"
+    kind = check_choice(owner, "revolution_source", kind, ("estimate", "speed"))
+    fs = None if opts["fs"] is None else check_sampling_rate(opts["fs"], f"{owner}.fs")
+    if kind == "speed":
+        if opts["shaft_frequency"] is None:
+            raise ValueError(
+                f"{owner}.revolution_source = 'speed' needs shaft_frequency [Hz]; allowed (0, inf)"
+            )
+        shaft_frequency = check_range(
+            owner, "shaft_frequency", opts["shaft_frequency"], 0.0, lo_open=True, unit="Hz"
+        )
+        bracket = [  # a copy of the defaults is not a bracket
+            k
+            for k in ("min_period", "max_period")
+            if given.get(k, RECORDING_OPTIONS[k]) != RECORDING_OPTIONS[k]
+        ]
+        if bracket:
+            raise ValueError(
+                f"{owner}.{bracket[0]} = {given[bracket[0]]!r} brackets the period estimate; "
+                "with a known shaft_frequency the period is fs / shaft_frequency (leave it out)"
+            )
+        if fs is None and probe_recording(path).sampling_rate is None:
+            raise ValueError(
+                f"{path} states no sampling rate (no time column, no fs entry); a known shaft "
+                f"speed needs {owner}.fs [Hz]"
+            )
+        source = RevolutionSource("speed", shaft_frequency=shaft_frequency)
+    else:
+        if opts["shaft_frequency"] is not None:
+            raise ValueError(
+                f"{owner}.shaft_frequency = {opts['shaft_frequency']!r} needs "
+                "revolution_source = 'speed' (or None); it is 'estimate'"
+            )
+        min_period = check_range(owner, "min_period", opts["min_period"], 2.0, unit="samples")
+        max_period = opts["max_period"]
+        if max_period is not None:
+            max_period = check_range(
+                owner, "max_period", max_period, min_period, lo_open=True, unit="samples"
+            )
+        source = RevolutionSource("estimate", min_period=min_period, max_period=max_period)
+    channels = opts["channels"]
     rows = list(
         file_window_features(
             path,
             source,
-            teeth=int(opts["teeth"]),
-            window_revolutions=int(opts["window_revolutions"]),
-            channels=list(opts["channels"]),
-            sideband_spacing=int(opts["sideband_spacing"]),
+            teeth=opts["teeth"],
+            window_revolutions=opts["window_revolutions"],
+            channels=[channels] if isinstance(channels, str) else list(channels),
+            fs=fs,
+            sideband_spacing=opts["sideband_spacing"],
         )
     )
     return pd.DataFrame(rows)
