@@ -20,6 +20,7 @@ COMPUTED = (
     "bifurcation",
     "responses",
     "datasets",
+    "diagnosis",
     "measured",
     "scorecard",
     "provenance",
@@ -51,7 +52,7 @@ def test_last_line_names_the_report(demo: tuple[Path, list[str]]) -> None:
     assert lines[-1] == f"report: {out / 'report.html'}"
     assert (out / "report.html").is_file()
     stages = [line for line in lines if re.match(r"^\[\d+/\d+\] ", line)]
-    assert len(stages) == 11  # progress: one header per stage
+    assert len(stages) == 12  # progress: one header per stage
 
 
 def test_named_sections_hold_results(demo: tuple[Path, list[str]]) -> None:
@@ -118,7 +119,7 @@ def test_models_evaluation_and_diagnoses(demo: tuple[Path, list[str]]) -> None:
             assert f"{m['points']['macro_f1']:.4g}" in sec
             assert sum(map(sum, m["points"]["confusion"])) == m["points"]["n"]
     _, models = _section(text, "models")
-    assert models.count("<td>yes</td>") == 2  # both verified as diagnose loads them
+    assert models.count("<td>yes</td>") == 3  # all verified as diagnose loads them
     # the physical truth of the two responses: healthy period-1, cracked revolution-periodic
     verdicts = {}
     for name in ("healthy", "cracked_q3mm"):
@@ -147,6 +148,52 @@ def test_measured_path_recovers_the_known_revolution(demo: tuple[Path, list[str]
     _, sec = _section((out / "report.html").read_text(encoding="utf-8"), "measured")
     assert "revolution period 672 samples" in sec
     assert f"{feats['a1.fm4'].iloc[0]:.4g}" in sec
+
+
+def test_recordings_are_diagnosed_as_a_users_file(demo: tuple[Path, list[str]]) -> None:
+    """Trained on healthy references at other loads, the model calls the healthy recording
+    healthy and the 3 mm crack faulty, with revolutions from the known speed (672 samples)."""
+    from gearfault.diagnosis.modelfile import load_model
+    from gearfault.report.demo import REFERENCE_TORQUES
+
+    out, lines = demo
+    model = load_model(out / "models" / "recordings_dbscan.json")
+    assert model.input["kind"] == "features"
+    assert model.input["feature_columns"] == ["a1.sideband_level_factor", "a1.sideband_index"]
+    options = model.input["recording_options"]
+    assert options["revolution_source"] == "speed"
+    assert options["shaft_frequency"] == pytest.approx(10000.0 / 60.0, rel=1e-12)
+    assert options["fs"] == pytest.approx(112000.0, rel=1e-12)
+    windows = DemoSettings.for_mode(True).recording_revolutions // 5
+    training = model.card["training_data"]
+    assert training["windows_per_recording"] == [windows] * len(REFERENCE_TORQUES)
+    assert [Path(p).name for p in training["recordings"]] == [
+        f"reference_healthy_{t:.0f}Nm.csv" for t in REFERENCE_TORQUES
+    ]
+    blocks = {}
+    for name in ("healthy", "cracked_q3mm"):
+        doc = json.loads((out / "diagnosis" / f"{name}_recording.json").read_text("utf-8"))
+        blocks[name] = doc["recording"]
+        assert blocks[name]["windows"] == windows == len(doc["points"]["labels"])
+        # the stored --fs 112000 (the time column's rate is 3e-12 lower): cut as in training
+        assert blocks[name]["period_samples"] == pytest.approx(672.0, rel=1e-14)
+    assert blocks["healthy"]["verdict"] == "healthy"
+    assert blocks["cracked_q3mm"]["verdict"] == "faulty"
+    assert blocks["cracked_q3mm"]["fault_share"] == 1.0
+    assert blocks["healthy"]["fault_share"] <= 1.0 / windows
+    assert any(line.startswith("recording cracked_q3mm.csv: faulty") for line in lines)
+    _, diag = _section((out / "report.html").read_text(encoding="utf-8"), "diagnosis")
+    assert "<h3>Recordings diagnosed</h3>" in diag
+    for name, block in blocks.items():
+        share = f"{100 * block['fault_share']:.0f} %"
+        row = re.search(rf"<tr><td>{name}\.csv</td><td class=\"verdict-(\w+)\">(\w+)</td>"
+                        rf'<td class="num">[\d.]+</td><td class="num">(\d+) / (\d+)</td>'
+                        rf'<td class="num">([^<]+)</td>', diag)  # fmt: skip
+        assert row is not None, name
+        assert row.group(1) == row.group(2) == block["verdict"]
+        assert (int(row.group(3)), int(row.group(4))) == (block["fault_windows"], windows)
+        assert row.group(5) == share
+    assert "known speed 10000 r/min: 672 samples per revolution at 112000 Hz" in diag
 
 
 def test_scorecard_and_provenance(demo: tuple[Path, list[str]]) -> None:
@@ -213,8 +260,8 @@ def test_settings_refuse_bad_sizes() -> None:
         DemoSettings(train_points=6)
     with pytest.raises(ValueError, match="workers = 0"):
         DemoSettings(workers=0)
-    with pytest.raises(ValueError, match="recording_revolutions = 10"):
-        DemoSettings(recording_revolutions=10)
+    with pytest.raises(ValueError, match="recording_revolutions = 20; allowed >= 5 windows of 5"):
+        DemoSettings(recording_revolutions=20)  # the references' windows are training points
 
 
 def test_demo_refuses_a_directory_of_other_settings(tmp_path: Path) -> None:

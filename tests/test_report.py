@@ -9,6 +9,7 @@ import math
 import re
 import struct
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -40,7 +41,9 @@ needs_browser = pytest.mark.skipif(
 # ---------------------------------------------------------------------------------------------
 # a results directory built from small, known inputs
 # ---------------------------------------------------------------------------------------------
-def _point(depth: float, i: int, value: float, state: str, detail: str, ok: bool = True):
+def _point(
+    depth: float, i: int, value: float, state: str, detail: str, ok: bool = True
+) -> SweepPoint:
     period = int(detail.split("-")[1]) if detail.startswith("period-") else 0
     y = np.linspace(1e-6, 2e-6, max(period, 1) if state == "periodic" else 50)
     return SweepPoint(
@@ -137,6 +140,27 @@ EVALUATION = {
 }
 
 
+LABELS = ["periodic"] * 5 + ["fault"] * 3
+RECORDING_DIAGNOSIS = {  # what `gearfault diagnose RECORDING --json` writes
+    "sections": [{"window": k, "label": lab, "confidence": 0.9} for k, lab in enumerate(LABELS)],
+    "points": {"labels": LABELS},
+    "recording": {
+        "file": "/data/rec.csv",
+        "model": "/results/models/recordings_dbscan.json",
+        "verdict": "faulty",
+        "confidence": 0.93,
+        "fault_share": 0.375,
+        "windows": 8,
+        "fault_windows": 3,
+        "window_revolutions": 5,
+        "revolution_source": "speed",
+        "period_samples": 672.0,
+        "sampling_rate_hz": 112000.0,
+        "shaft_frequency_hz": 10000.0 / 60.0,
+    },
+}
+
+
 @pytest.fixture(scope="module")
 def results(tmp_path_factory: pytest.TempPathFactory) -> Path:
     from gearfault.params import IntegrationOptions, Operating, paper_pair
@@ -167,6 +191,10 @@ def results(tmp_path_factory: pytest.TempPathFactory) -> Path:
     (root / "reproduce" / "scorecard.json").write_text(json.dumps(SCORECARD), encoding="utf-8")
     (root / "evaluation").mkdir()
     (root / "evaluation" / "dbscan.json").write_text(json.dumps(EVALUATION), encoding="utf-8")
+    (root / "diagnosis").mkdir()
+    (root / "diagnosis" / "rec_recording.json").write_text(
+        json.dumps(RECORDING_DIAGNOSIS), encoding="utf-8"
+    )
     build_report(root)
     return root
 
@@ -294,6 +322,23 @@ def test_features_scorecard_and_evaluation_are_rendered(results: Path) -> None:
     assert '<td>fault</td><td class="num">3</td><td class="num">40</td>' in ev
 
 
+def test_recording_diagnosis_shows_verdict_and_fault_window_share(results: Path) -> None:
+    result = render_report(results)
+    text = result[0]
+    sec = _section(text, "diagnosis")
+    assert sec.startswith("computed|")
+    assert (
+        '<tr><td>rec.csv</td><td class="verdict-faulty">faulty</td><td class="num">0.93</td>'
+        '<td class="num">3 / 8</td><td class="num">38 %</td>'
+        "<td>known speed 10000 r/min: 672 samples per revolution at 112000 Hz</td>"
+        "<td>recordings_dbscan.json</td><td>diagnosis/rec_recording.json</td></tr>"
+    ) in sec
+    assert "3 of 8 windows of 5 revolutions off the healthy density" in sec
+    assert "8 points: periodic 5, fault 3, chaotic 0." in sec
+    (diag,) = [s for s in result[1] if s.key == "diagnosis"]
+    assert diag.summary == "1 diagnoses (recordings: rec faulty)"
+
+
 # ---------------------------------------------------------------------------------------------
 # absent and unreadable parts
 # ---------------------------------------------------------------------------------------------
@@ -342,7 +387,7 @@ def test_write_is_atomic(results: Path, tmp_path: Path) -> None:
     out = tmp_path / "report.html"
     out.write_text("previous report", encoding="utf-8")
 
-    def broken(_root: Path):
+    def broken(_root: Path) -> Any:
         raise RuntimeError("section failed")
 
     with pytest.raises(RuntimeError):

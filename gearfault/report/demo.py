@@ -11,7 +11,9 @@ Stages: scenario → mesh stiffness (Fig. 5) → backlash bifurcation (healthy a
 four-panel responses → labelled training and held-out sets → the two classifiers trained →
 evaluated on the held-out set (with the baselines) → a healthy and a cracked response
 diagnosed → two recordings written and taken through the measured-signal path (revolutions,
-TSA, indicators per window) → the paper's scorecard (``gearfault reproduce --quick``; with
+TSA, indicators per window), with healthy reference recordings at other loads → a model
+trained on the references (``gearfault train --recordings``) diagnoses the two recordings
+(``gearfault diagnose RECORDING``) → the paper's scorecard (``gearfault reproduce --quick``; with
 ``--quick`` only the claims the demo's own results decide) → report.
 """
 
@@ -49,6 +51,15 @@ CRACK_DEPTH = 3.0e-3
 RECORDING_CHANNEL = "a1"
 """Channel name of the simulated accelerometer (pinion bearing, y direction) [m/s²]."""
 
+REFERENCE_TORQUES = (80.0, 90.0, 110.0, 120.0)
+"""Input torques [N·m] of the healthy reference recordings the recording model is trained on:
+around the default 100 N·m of the diagnosed recordings, which is itself left out, so the
+healthy recording judged is at a load the model has not seen."""
+
+RECORDING_MIN_WINDOWS = 5
+"""Windows a reference recording must give: ``min_samples`` of the DBSCAN diagnoser, which
+needs that many healthy training points per recording (one group each)."""
+
 
 class DemoError(RuntimeError):
     """A stage of the demo failed; the message names the stage and the command."""
@@ -76,7 +87,8 @@ class DemoSettings:
     dataset_transient_revolutions, dataset_record_revolutions : int
         Run length of every dataset run [pinion revolutions].
     recording_revolutions : int
-        Length of the simulated recordings [pinion revolutions].
+        Length of the simulated recordings, the diagnosed ones and the healthy references
+        [pinion revolutions]; at least :data:`RECORDING_MIN_WINDOWS` windows.
     recording_keep_every : int
         Every k-th integration step is a sample (128 steps per mesh period / k samples).
     recording_snr_db : float
@@ -124,7 +136,7 @@ class DemoSettings:
             heldout_points=4,
             dataset_transient_revolutions=20,
             dataset_record_revolutions=10,
-            recording_revolutions=20,
+            recording_revolutions=5 * RECORDING_MIN_WINDOWS,
             full_scorecard=False,
         )
 
@@ -144,10 +156,11 @@ class DemoSettings:
                 raise ValueError(
                     f"DemoSettings.{name} = {value}; a Sobol' design needs a power of 2"
                 )
-        if self.recording_revolutions < 3 * self.window_revolutions:
+        if self.recording_revolutions < RECORDING_MIN_WINDOWS * self.window_revolutions:
             raise ValueError(
                 f"DemoSettings.recording_revolutions = {self.recording_revolutions}; allowed "
-                f">= 3 windows of {self.window_revolutions} revolutions"
+                f">= {RECORDING_MIN_WINDOWS} windows of {self.window_revolutions} revolutions "
+                "(a reference recording's windows are training points)"
             )
         if not math.isfinite(self.recording_snr_db):
             raise ValueError(
@@ -564,41 +577,83 @@ def run_demo(
             )  # fmt: skip
         return "the healthy and the cracked response's mesh sections"
 
-    def measured_stage(cmds: list[str]) -> str:
-        from gearfault.params import Scenario
+    speed: dict[str, str] = {}  # --rpm/--fs of the recordings (written by measured_stage)
 
+    def record(name: str, depth: float, seed: int, torque: float | None = None) -> Path:
+        from gearfault.params import Operating, Scenario
+
+        rec = r.out / "recordings" / f"{name}.csv"
+        at = Scenario() if torque is None else Scenario(operating=Operating(input_torque=torque))
+        info = write_recording(
+            rec,
+            crack_depth=depth,
+            revolutions=s.recording_revolutions,
+            keep_every=s.recording_keep_every,
+            snr_db=s.recording_snr_db,
+            seed=seed,
+            scenario=at,
+        )
+        log(
+            f"    wrote {rec.relative_to(r.out)}: {int(info['samples'])} samples at "
+            f"{info['sampling_rate']:.6g} Hz, {info['samples_per_revolution']:.6g} samples "
+            f"per revolution, input torque {at.operating.input_torque:g} N·m, "
+            f"SNR {s.recording_snr_db:g} dB"
+        )
+        speed.update(
+            rpm=f"{info['shaft_frequency'] * 60.0:.10g}", fs=f"{info['sampling_rate']:.10g}"
+        )
+        return rec
+
+    def measured_stage(cmds: list[str]) -> str:
         for name, depth, seed in (
             ("healthy", 0.0, s.seed + 10),
             ("cracked_q3mm", CRACK_DEPTH, s.seed + 11),
         ):
-            rec = r.out / "recordings" / f"{name}.csv"
-            info = write_recording(
-                rec,
-                crack_depth=depth,
-                revolutions=s.recording_revolutions,
-                keep_every=s.recording_keep_every,
-                snr_db=s.recording_snr_db,
-                seed=seed,
-                scenario=Scenario(),
-            )
-            log(
-                f"    wrote {rec.relative_to(r.out)}: {int(info['samples'])} samples at "
-                f"{info['sampling_rate']:.6g} Hz, {info['samples_per_revolution']:.6g} samples "
-                f"per revolution, SNR {s.recording_snr_db:g} dB"
-            )
+            rec = record(name, depth, seed)
             # the shaft speed is known (a speed reading or the drive's setpoint): the simulated
             # accelerometer's once-per-revolution content is < 2 % of its power, too weak for
             # --estimate-period, which then stops at a multiple of the mesh period
             r.run(
-                ["features", str(rec),
-                 "--rpm", f"{info['shaft_frequency'] * 60.0:.10g}",
-                 "--fs", f"{info['sampling_rate']:.10g}",
+                ["features", str(rec), "--rpm", speed["rpm"], "--fs", speed["fs"],
                  "--teeth", "21", "--channels", RECORDING_CHANNEL,
                  "--window-revs", str(s.window_revolutions),
                  "--out", r.path(f"features/{name}.csv")],
                 "measured", cmds,
             )  # fmt: skip
-        return "recordings healthy and cracked_q3mm → revolutions, TSA, indicators per window"
+        for k, torque in enumerate(REFERENCE_TORQUES):
+            record(f"reference_healthy_{torque:.0f}Nm", 0.0, s.seed + 20 + k, torque)
+        return (
+            "recordings healthy and cracked_q3mm → revolutions, TSA, indicators per window; "
+            f"{len(REFERENCE_TORQUES)} healthy reference recordings "
+            f"({', '.join(f'{t:g}' for t in REFERENCE_TORQUES)} N·m)"
+        )
+
+    def recording_diagnosis_stage(cmds: list[str]) -> str:
+        references = [
+            r.path(f"recordings/reference_healthy_{t:.0f}Nm.csv") for t in REFERENCE_TORQUES
+        ]
+        model = r.path("models/recordings_dbscan")
+        r.run(
+            ["train", "--recordings", *references, "--method", "dbscan",
+             "--teeth", "21", "--sideband-spacing", "1", "--channels", RECORDING_CHANNEL,
+             "--window-revs", str(s.window_revolutions),
+             "--rpm", speed["rpm"], "--fs", speed["fs"], "--out", model],
+            "recording diagnosis", cmds,
+        )  # fmt: skip
+        verdicts = []
+        for name in ("healthy", "cracked_q3mm"):
+            out = r.path(f"diagnosis/{name}_recording.json")
+            r.run(
+                ["diagnose", r.path(f"recordings/{name}.csv"), "--model", model + ".json",
+                 "--json", out],
+                "recording diagnosis", cmds,
+            )  # fmt: skip
+            block = json.loads(Path(out).read_text(encoding="utf-8"))["recording"]
+            verdicts.append(
+                f"{name} → {block['verdict']} "
+                f"({block['fault_windows']}/{block['windows']} fault windows)"
+            )
+        return "; ".join(verdicts)
 
     def scorecard_stage(cmds: list[str]) -> str:
         if not s.full_scorecard:  # the claims the demo's own results decide, in seconds
@@ -624,6 +679,7 @@ def run_demo(
         ("held-out evaluation", evaluate_stage),
         ("diagnosis of a healthy and a cracked simulated signal", diagnose_stage),
         ("measured-signal path (simulated recordings)", measured_stage),
+        ("diagnosis of the recordings (model of healthy references)", recording_diagnosis_stage),
         ("the paper's scorecard", scorecard_stage),
     ]
     total = len(plan) + 1

@@ -56,6 +56,9 @@ figcaption { font-size: .85em; color: #444; }
 .verdict-reproduced { color: #17652e; font-weight: 600; }
 .verdict-partial { color: #8a6d00; font-weight: 600; }
 .verdict-not-reproduced { color: #a01818; font-weight: 600; }
+.verdict-healthy { color: #17652e; font-weight: 600; }
+.verdict-faulty { color: #a01818; font-weight: 600; }
+.verdict-chaotic { color: #8a6d00; font-weight: 600; }
 code, pre { font-family: ui-monospace, "SFMono-Regular", Menlo, Consolas, monospace;
             font-size: .88em; }
 pre { background: #f5f7fa; padding: .6em; overflow-x: auto; }

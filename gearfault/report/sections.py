@@ -955,12 +955,43 @@ def evaluation_section(root: Path) -> Section:
     return b.build(f"{found} evaluations")
 
 
+def _recording_verdict(data: Any) -> Mapping[str, Any] | None:
+    """The ``recording`` block of a ``gearfault diagnose RECORDING --json`` file, if any."""
+    block = data.get("recording") if isinstance(data, Mapping) else None
+    if not isinstance(block, Mapping) or "verdict" not in block:
+        return None
+    return block
+
+
+def _revolutions_text(block: Mapping[str, Any]) -> str:
+    """How the revolutions of a diagnosed recording were found, in words."""
+    period: Any = block.get("period_samples")
+    per = f"{float(period):.8g}" if _finite(period) else "?"
+    rate: Any = block.get("sampling_rate_hz")
+    at = f" at {float(rate):.8g} Hz" if _finite(rate) else ""
+    if block.get("revolution_source") == "speed" and _finite(block.get("shaft_frequency_hz")):
+        rpm = 60.0 * float(block["shaft_frequency_hz"])
+        return f"known speed {rpm:.8g} r/min: {per} samples per revolution{at}"
+    return f"estimated period {per} samples{at}"
+
+
+def _fixed(value: Any, digits: int) -> str:
+    return f"{float(value):.{digits}f}" if _finite(value) else "–"
+
+
+def _verdict_cell(verdict: str) -> str:
+    css = f"verdict-{verdict}" if verdict in ("healthy", "faulty", "chaotic") else ""
+    return f'<td class="{css}">{html.escape(verdict)}</td>'
+
+
 def diagnosis_section(root: Path) -> Section:
     """Diagnoses (``diagnosis/*.json`` of ``gearfault diagnose --json``): the verdict of every
     section or window with its confidence, the point-label counts, and the cluster plots
-    (``diagnosis/NAME*.png``)."""
+    (``diagnosis/NAME*.png``); recordings first, in one table: verdict, confidence, share of
+    fault windows and how their revolutions were found."""
     b = _Builder(root, "diagnosis", "Diagnoses")
     found = 0
+    recordings: list[tuple[Path, Mapping[str, Any]]] = []
     for path in _files(root, "diagnosis/*.json"):
         try:
             data = _read_json(path)
@@ -970,6 +1001,18 @@ def diagnosis_section(root: Path) -> Section:
         b.source(path)
         found += 1
         b.heading(b.rel(path))
+        block = _recording_verdict(data)
+        if block is not None:
+            recordings.append((path, block))
+            b.paragraph(
+                f"Recording {Path(str(block.get('file', ''))).name}: "
+                f"{block['verdict']} (confidence {_fixed(block.get('confidence'), 2)}); "
+                f"{block.get('fault_windows')} of {block.get('windows')} windows of "
+                f"{block.get('window_revolutions')} revolutions off the healthy density "
+                f"(fault-window share {_fixed(_percent(block.get('fault_share')), 0)} %); "
+                f"revolutions: {_revolutions_text(block)}; model "
+                f"{Path(str(block.get('model', ''))).name}."
+            )
         records = data.get("sections") if isinstance(data, Mapping) else None
         if isinstance(records, list) and all(isinstance(r, Mapping) for r in records):
             points = data.get("points", {})
@@ -988,15 +1031,46 @@ def diagnosis_section(root: Path) -> Section:
             _json_block(b, data, path.stem)
         for png in sorted(path.parent.glob(path.stem + "*.png")):
             b.figure(png.read_bytes(), f"{b.rel(png)}: diagnosed points (cluster plot)")
-    if found:
-        b.parts.insert(
-            0,
-            "<p>Per-point labels (periodic / fault / chaotic) and the verdict of every "
-            "section (healthy / faulty / chaotic) or recording window, with its confidence.</p>",
+    intro = [
+        "<p>Per-point labels (periodic / fault / chaotic) and the verdict of every "
+        "section (healthy / faulty / chaotic) or recording window, with its confidence.</p>"
+    ]
+    if recordings:
+        rows = []
+        for path, block in recordings:
+            share = block.get("fault_share")
+            rows.append(
+                "<tr>"
+                f"<td>{html.escape(Path(str(block.get('file', ''))).name)}</td>"
+                + _verdict_cell(str(block["verdict"]))
+                + f'<td class="num">{_fixed(block.get("confidence"), 2)}</td>'
+                f'<td class="num">{html.escape(str(block.get("fault_windows")))} / '
+                f"{html.escape(str(block.get('windows')))}</td>"
+                f'<td class="num">{_fixed(_percent(share), 0)} %</td>'
+                f"<td>{html.escape(_revolutions_text(block))}</td>"
+                f"<td>{html.escape(Path(str(block.get('model', ''))).name)}</td>"
+                f"<td>{html.escape(b.rel(path))}</td>"
+                "</tr>"
+            )
+        intro.append(
+            "<h3>Recordings diagnosed</h3>"
+            "<p>One point per window of whole revolutions (the model's window features); a "
+            "window off the healthy reference density is a fault window, and a recording is "
+            "faulty when its fault windows are more than the model's threshold and more than "
+            "chance false alarms would give.</p>"
+            "<table><tr><th>recording</th><th>verdict</th><th>confidence</th>"
+            "<th>fault windows</th><th>fault-window share</th><th>revolutions</th>"
+            "<th>model</th><th>file</th></tr>" + "".join(rows) + "</table>"
         )
+    if found:
+        b.parts[:0] = intro
     else:
         b.missing(_entry("diagnosis/*.json"))
-    return b.build(f"{found} diagnoses")
+    summary = f"{found} diagnoses"
+    if recordings:
+        named = (f"{Path(str(r.get('file', ''))).stem} {r['verdict']}" for _, r in recordings)
+        summary += f" (recordings: {', '.join(named)})"
+    return b.build(summary)
 
 
 def scorecard_section(root: Path) -> Section:
