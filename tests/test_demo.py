@@ -118,6 +118,11 @@ def test_models_evaluation_and_diagnoses(demo: tuple[Path, list[str]]) -> None:
         for m in scores.values():
             assert f"{m['points']['macro_f1']:.4g}" in sec
             assert sum(map(sum, m["points"]["confusion"])) == m["points"]["n"]
+            # counts match the rates and are shown with their interval
+            found = m["rates"]["large_crack_detection"]
+            assert found["count"] / found["of"] == pytest.approx(m["large_crack_detection"])
+            assert found["of"] == m["large_crack_runs"] > 0
+            assert f"{found['count']}/{found['of']} (" in sec
     _, models = _section(text, "models")
     assert models.count("<td>yes</td>") == 3  # all verified as diagnose loads them
     # the physical truth of the two responses: healthy period-1, cracked revolution-periodic

@@ -94,6 +94,14 @@ def test_point_and_section_metrics_match_hand_counts():
     assert m["sections"]["accuracy"] == pytest.approx(6 / 8)
     assert m["false_alarm_faulty"] == pytest.approx(1 / 3)
     assert m["chaos_recognition"] == pytest.approx(1 / 2)
+    assert (m["rates"]["false_alarm_faulty"]["count"], m["rates"]["false_alarm_faulty"]["of"]) == (
+        1,
+        3,
+    )
+    assert (m["rates"]["chaos_recognition"]["count"], m["rates"]["chaos_recognition"]["of"]) == (
+        1,
+        2,
+    )
     assert m["large_crack_detection"] == 1.0
     assert m["detection_by_depth_mm"] == {
         "1": {"runs": 1, "detected": 1.0},
@@ -184,3 +192,21 @@ def test_load_sections_of_the_committed_reference_set():
     assert len(data.digest()) == 64
     rev = load_sections(REFERENCE, "revolution")
     assert rev.strobes_per_revolution == 1
+
+
+def test_wilson_interval_matches_scipy_and_reports_counts():
+    from scipy.stats import binomtest
+
+    from gearfault.diagnosis.evaluate import wilson_interval
+
+    for k, n in ((12, 13), (0, 23), (19, 19), (3, 7), (50, 100)):
+        want = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+        low, high = wilson_interval(k, n)
+        assert low == pytest.approx(want.low, abs=1e-12)
+        assert high == pytest.approx(want.high, abs=1e-12)
+    # 12 of 13: 92.3 % but the interval reaches down to 66.7 %
+    assert wilson_interval(12, 13)[0] == pytest.approx(0.6669, abs=1e-4)
+    with pytest.raises(ValueError, match="successes = 5, trials = 3"):
+        wilson_interval(5, 3)
+    with pytest.raises(ValueError, match="confidence"):
+        wilson_interval(1, 3, confidence=1.0)

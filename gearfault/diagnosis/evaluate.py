@@ -29,6 +29,9 @@ regular-motion cracked runs (predicted faulty / all, the motion not chaotic by t
 Lyapunov rule) and the smallest depth from which every depth is detected ≥ 90 %; the share of
 those runs with q ≥ 1 mm detected; false alarms on healthy runs (q = 0, regular): predicted
 faulty, and predicted anything but healthy; chaos recognition (chaotic runs predicted chaotic).
+The held-out sets hold a dozen or two runs per rate, so every rate also comes with its counts
+and a 95 % Wilson score interval (:func:`wilson_interval`): 12 of 13 is 92.3 % but anything
+from 67 % to 99 %.
 
 **Methods** share one interface, ``fit(data)`` / ``predict(data) -> Prediction``: the two
 diagnosers (:class:`EstimatorMethod`) and the baselines of :mod:`gearfault.diagnosis.baselines`
@@ -59,6 +62,7 @@ __all__ = [
     "load_sections",
     "make_splits",
     "score_predictions",
+    "wilson_interval",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -325,6 +329,48 @@ def _f1(truth: NDArray[np.str_], pred: NDArray[np.str_], labels: Sequence[str]) 
     }
 
 
+def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion.
+
+    Parameters
+    ----------
+    successes : int
+        Successes k, 0 ≤ k ≤ n.
+    trials : int
+        Trials n ≥ 1.
+    confidence : float
+        Two-sided confidence level in (0, 1).
+
+    Returns
+    -------
+    (low, high) : tuple of float
+        Bounds in [0, 1]: (p̂ + z²/2n ∓ z √(p̂(1 − p̂)/n + z²/4n²)) / (1 + z²/n).
+    """
+    from scipy.stats import norm
+
+    k, n = int(successes), int(trials)
+    if n < 1 or not 0 <= k <= n:
+        raise ValueError(f"successes = {successes}, trials = {trials}; allowed 0 ≤ k ≤ n, n ≥ 1")
+    if not 0.0 < confidence < 1.0:
+        raise ValueError(f"confidence = {confidence!r} is out of range; allowed (0, 1)")
+    z = float(norm.isf((1.0 - confidence) / 2.0))
+    p = k / n
+    centre = p + z * z / (2 * n)
+    half = z * math.sqrt(p * (1.0 - p) / n + z * z / (4 * n * n))
+    scale = 1.0 + z * z / n
+    return max(0.0, (centre - half) / scale), min(1.0, (centre + half) / scale)
+
+
+def _rate(hits: NDArray[np.bool_]) -> dict[str, Any] | None:
+    """Count, share and 95 % Wilson interval of the True entries (None when empty)."""
+    n = int(hits.size)
+    if n == 0:
+        return None
+    k = int(np.sum(hits))
+    low, high = wilson_interval(k, n)
+    return {"count": k, "of": n, "rate": k / n, "interval_95": [low, high]}
+
+
 def score_predictions(data: SectionData, pred: Prediction) -> dict[str, Any]:
     """Every metric of the module docstring for one prediction of ``data``."""
     from sklearn.metrics import adjusted_rand_score
@@ -368,6 +414,12 @@ def score_predictions(data: SectionData, pred: Prediction) -> dict[str, Any]:
         "healthy_runs": int(healthy.sum()),
         "chaos_recognition": float(np.mean(lab[chaos] == "chaotic")) if chaos.any() else None,
         "chaotic_runs": int(chaos.sum()),
+        "rates": {
+            "large_crack_detection": _rate(lab[big] == "faulty"),
+            "false_alarm_faulty": _rate(lab[healthy] == "faulty"),
+            "false_alarm_any": _rate(lab[healthy] != "healthy"),
+            "chaos_recognition": _rate(lab[chaos] == "chaotic"),
+        },
     }
 
 
@@ -471,8 +523,21 @@ def format_report(results: dict[str, Any]) -> str:
                 "false alarms (faulty / any) | chaos recognised |"
             )
             lines.append("|---|" + "---|" * 10)
+            intervals = []
             for name, m in by_method.items():
                 f1 = m["points"]["f1"]
+                rates = m.get("rates", {})
+                intervals.append(
+                    f"{name}: "
+                    + "; ".join(
+                        f"{label} {_counted(rates.get(key))}"
+                        for key, label in (
+                            ("large_crack_detection", "q ≥ 1 mm found"),
+                            ("false_alarm_faulty", "false alarms"),
+                            ("chaos_recognition", "chaos"),
+                        )
+                    )
+                )
                 smallest = m["smallest_depth_detected_90_mm"]
                 lines.append(
                     f"| {name} | {_fmt(m['points']['accuracy'])} | "
@@ -485,4 +550,12 @@ def format_report(results: dict[str, Any]) -> str:
                     f"{_fmt(m['false_alarm_faulty'], True)} / {_fmt(m['false_alarm_any'], True)} | "
                     f"{_fmt(m['chaos_recognition'], True)} |"
                 )
+            lines.append("\nCounts and 95 % Wilson intervals — " + " · ".join(intervals))
     return "\n".join(lines) + "\n"
+
+
+def _counted(rate: dict[str, Any] | None) -> str:
+    if rate is None:
+        return "–"
+    low, high = rate["interval_95"]
+    return f"{rate['count']}/{rate['of']} ({100 * low:.0f}–{100 * high:.0f} %)"

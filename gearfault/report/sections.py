@@ -870,12 +870,22 @@ def _percent(value: Any) -> Any:
     return 100.0 * float(value) if _finite(value) else "–"
 
 
+def _counted(rate: Any) -> str:
+    """``k/n (low–high %)`` of a rate record of ``gearfault evaluate`` (older files: "–")."""
+    try:
+        low, high = rate["interval_95"]
+        return f"{int(rate['count'])}/{int(rate['of'])} ({100 * low:.0f}–{100 * high:.0f} %)"
+    except (KeyError, TypeError, ValueError):
+        return "–"
+
+
 def _evaluation_rows(by_method: Mapping[str, Any]) -> list[dict[str, Any]]:
     rows = []
     for name, m in by_method.items():
         pts, secs = m["points"], m["sections"]
         f1 = pts.get("f1", {})
         smallest = m.get("smallest_depth_detected_90_mm")
+        rates = m.get("rates") or {}
         rows.append(
             {
                 "method": name,
@@ -890,9 +900,12 @@ def _evaluation_rows(by_method: Mapping[str, Any]) -> list[dict[str, Any]]:
                 "section accuracy": secs.get("accuracy"),
                 "section macro F1": secs.get("macro_f1"),
                 "q ≥ 1 mm found [%]": _percent(m.get("large_crack_detection")),
+                "q ≥ 1 mm found (k/n, 95 % CI)": _counted(rates.get("large_crack_detection")),
                 "smallest depth found ≥ 90 % [mm]": "–" if smallest is None else smallest,
                 "false alarms [%]": _percent(m.get("false_alarm_faulty")),
+                "false alarms (k/n, 95 % CI)": _counted(rates.get("false_alarm_faulty")),
                 "chaos recognised [%]": _percent(m.get("chaos_recognition")),
+                "chaos (k/n, 95 % CI)": _counted(rates.get("chaos_recognition")),
             }
         )
     return rows
