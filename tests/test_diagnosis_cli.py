@@ -121,9 +121,9 @@ def test_diagnose_dataset_writes_table_json_and_plot(
     assert rc == 0
     lines = csv.read_text().splitlines()
     assert lines[0].startswith("section,label,dataset_label,confidence")
-    assert len(lines) == 1 + 64
+    assert len(lines) == 1 + 256
     doc = json.loads(js.read_text())
-    assert len(doc["points"]["labels"]) == 64 * 420
+    assert len(doc["points"]["labels"]) == 256 * 420
     assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b"\x89PNG"
 
 
