@@ -6,13 +6,14 @@ import json
 from pathlib import Path
 
 import pytest
+from recordings import RECORDINGS as SPECTRAQUEST
 
 from gearfault.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "datasets" / "reference"
 HELDOUT = ROOT / "datasets" / "heldout_operating"
-RECORDINGS = Path("/work/shared/data/spectraquest-gfd")
+RECORDINGS = SPECTRAQUEST
 
 pytestmark = pytest.mark.skipif(
     not (REFERENCE / "manifest.json").exists() or not (HELDOUT / "manifest.json").exists(),

@@ -9,16 +9,16 @@ recordings are never copied into the repository).  The window features of the 10
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from recordings import RECORDINGS as SPECTRAQUEST
 
 from gearfault.diagnosis import nested as N
 from gearfault.diagnosis.realdata import LoadResult, find_recordings, recording_windows
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "spectraquest-gfd"
+DATA = SPECTRAQUEST
 needs_data = pytest.mark.skipif(
     not (DATA / "h30hz0.csv.gz").exists(), reason=f"SpectraQuest recordings absent ({DATA})"
 )

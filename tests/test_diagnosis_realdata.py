@@ -6,15 +6,14 @@ tooth.  Skipped when the recordings are absent (they are never copied into the r
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from recordings import RECORDINGS as SPECTRAQUEST
 
 from gearfault.diagnosis.estimators import DBSCANDiagnoser, HDBSCANDiagnoser
 from gearfault.diagnosis.realdata import find_recordings, leave_one_load_out, recording_windows
 
-DATA = Path("/work/shared/data/spectraquest-gfd")
+DATA = SPECTRAQUEST
 pytestmark = pytest.mark.skipif(not (DATA / "h30hz0.csv.gz").exists(), reason="recordings absent")
 
 

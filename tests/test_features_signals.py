@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from recordings import RECORDINGS as SPECTRAQUEST
 from scipy.io import wavfile
 
 from gearfault.features.checks import (
@@ -23,7 +24,7 @@ from gearfault.features.signals import (
     resolve_channels,
 )
 
-DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "spectraquest-gfd"
+DATA = SPECTRAQUEST
 RNG = np.random.default_rng(11)
 X = RNG.standard_normal((500, 3))
 

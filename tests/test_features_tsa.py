@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from recordings import RECORDINGS as SPECTRAQUEST
 
 from gearfault.features import speed, tsa
 from gearfault.features.speed import (
@@ -17,7 +17,7 @@ from gearfault.features.speed import (
     marks_from_tachometer,
 )
 
-DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "spectraquest-gfd"
+DATA = SPECTRAQUEST
 
 
 # --------------------------------------------------------------------------------------------
