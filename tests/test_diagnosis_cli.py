@@ -49,6 +49,10 @@ def test_train_writes_model_and_card(model: Path, capsys: pytest.CaptureFixture[
     assert card["training_data"]["dataset_recipe_sha256"]
     scores = card["heldout_scores"]["heldout_operating"]
     assert 0.0 <= scores["point_macro_f1"] <= 1.0
+    found = scores["rates_with_counts"]["large_crack_detection"]
+    assert found["count"] / found["of"] == pytest.approx(scores["large_crack_detection"])
+    low, high = found["interval_95"]
+    assert low <= scores["large_crack_detection"] <= high
     assert card["hyper_parameters"]["min_samples"] == 5
     assert doc["input"] == {
         "kind": "section",

@@ -284,4 +284,5 @@ def _summary(m: dict[str, object]) -> dict[str, object]:
         "smallest_depth_detected_90_mm": m["smallest_depth_detected_90_mm"],
         "false_alarm_faulty": m["false_alarm_faulty"],
         "chaos_recognition": m["chaos_recognition"],
+        "rates_with_counts": m["rates"],
     }
