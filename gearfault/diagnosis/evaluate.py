@@ -41,7 +41,7 @@ diagnosers (:class:`EstimatorMethod`) and the baselines of :mod:`gearfault.diagn
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -58,6 +58,7 @@ __all__ = [
     "Split",
     "add_measurement_noise",
     "evaluate_methods",
+    "format_rate",
     "format_report",
     "load_sections",
     "make_splits",
@@ -530,7 +531,7 @@ def format_report(results: dict[str, Any]) -> str:
                 intervals.append(
                     f"{name}: "
                     + "; ".join(
-                        f"{label} {_counted(rates.get(key))}"
+                        f"{label} {format_rate(rates.get(key))}"
                         for key, label in (
                             ("large_crack_detection", "q ≥ 1 mm found"),
                             ("false_alarm_faulty", "false alarms"),
@@ -554,8 +555,9 @@ def format_report(results: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _counted(rate: dict[str, Any] | None) -> str:
+def format_rate(rate: Mapping[str, Any] | None) -> str:
+    """``k/n (low–high %)`` of one rate record of :func:`score_predictions` (``–`` for None)."""
     if rate is None:
         return "–"
     low, high = rate["interval_95"]
-    return f"{rate['count']}/{rate['of']} ({100 * low:.0f}–{100 * high:.0f} %)"
+    return f"{int(rate['count'])}/{int(rate['of'])} ({100 * low:.0f}–{100 * high:.0f} %)"

@@ -13,7 +13,7 @@ import json
 import math
 import platform
 import sys
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -185,6 +185,22 @@ def _files(root: Path, pattern: str) -> list[Path]:
 
 def _read_json(path: Path) -> Any:
     return json.loads(path.read_text(encoding="utf-8"))
+
+
+def _readable_json(b: _Builder, root: Path, pattern: str) -> Iterator[tuple[Path, Any]]:
+    """``(path, data)`` of every JSON file matching ``pattern`` that can be read.
+
+    A file that cannot be read is reported on ``b`` and skipped; a read one is recorded as a
+    source of the section.
+    """
+    for path in _files(root, pattern):
+        try:
+            data = _read_json(path)
+        except (OSError, ValueError) as exc:
+            b.problem(path, exc)
+            continue
+        b.source(path)
+        yield path, data
 
 
 def _flatten(data: Mapping[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
@@ -784,13 +800,7 @@ def _list_text(value: list[Any]) -> str:
 def _json_files_section(root: Path, key: str, title: str, pattern: str, intro: str) -> Section:
     b = _Builder(root, key, title)
     found = 0
-    for path in _files(root, pattern):
-        try:
-            data = _read_json(path)
-        except (OSError, ValueError) as exc:
-            b.problem(path, exc)
-            continue
-        b.source(path)
+    for path, data in _readable_json(b, root, pattern):
         found += 1
         b.heading(b.rel(path))
         _json_block(b, data, path.stem)
@@ -872,9 +882,10 @@ def _percent(value: Any) -> Any:
 
 def _counted(rate: Any) -> str:
     """``k/n (low–high %)`` of a rate record of ``gearfault evaluate`` (older files: "–")."""
+    from gearfault.diagnosis.evaluate import format_rate
+
     try:
-        low, high = rate["interval_95"]
-        return f"{int(rate['count'])}/{int(rate['of'])} ({100 * low:.0f}–{100 * high:.0f} %)"
+        return format_rate(rate)
     except (KeyError, TypeError, ValueError):
         return "–"
 
@@ -918,13 +929,7 @@ def evaluation_section(root: Path) -> Section:
 
     b = _Builder(root, "evaluation", "Held-out evaluation")
     found = 0
-    for path in _files(root, "evaluation/*.json"):
-        try:
-            data = _read_json(path)
-        except (OSError, ValueError) as exc:
-            b.problem(path, exc)
-            continue
-        b.source(path)
+    for path, data in _readable_json(b, root, "evaluation/*.json"):
         found += 1
         if not _is_evaluation(data):
             b.heading(b.rel(path))
@@ -1005,13 +1010,7 @@ def diagnosis_section(root: Path) -> Section:
     b = _Builder(root, "diagnosis", "Diagnoses")
     found = 0
     recordings: list[tuple[Path, Mapping[str, Any]]] = []
-    for path in _files(root, "diagnosis/*.json"):
-        try:
-            data = _read_json(path)
-        except (OSError, ValueError) as exc:
-            b.problem(path, exc)
-            continue
-        b.source(path)
+    for path, data in _readable_json(b, root, "diagnosis/*.json"):
         found += 1
         b.heading(b.rel(path))
         block = _recording_verdict(data)
