@@ -759,54 +759,31 @@ def calibrate(
     # stage 2: verification with the crack on every probe point of C6–C10
     t1 = time.perf_counter()
     verify_points = probe_points(("C6", "C7", "C8", "C9", "C10"), per_window)
+
+    def verify(cand: DefaultSet, seed_offset: int, stage: str, label: str) -> CandidateScore:
+        return evaluate_defaults(
+            cand,
+            verify_points,
+            crack_depth=crack_depth,
+            options=options,
+            mesh=mesh,
+            seed=seed + seed_offset,
+            n_workers=n_workers,
+            backend=backend,
+            stage=stage,
+            label=label,
+        )
+
     verified: list[CandidateScore] = []
     for i, ((torque, zeta_b), per_sweep) in enumerate(globals_ranked[:verify_top]):
         cand = DefaultSet.build(torque, zeta_b, {s: per_sweep[s]["held"] for s in sweeps})
-        verified.append(
-            evaluate_defaults(
-                cand,
-                verify_points,
-                crack_depth=crack_depth,
-                options=options,
-                mesh=mesh,
-                seed=seed + 1 + i,
-                n_workers=n_workers,
-                backend=backend,
-                stage="verify",
-                label=f"search rank {i + 1}",
-            )
-        )
+        verified.append(verify(cand, 1 + i, "verify", f"search rank {i + 1}"))
         if i == 0:
             common = DefaultSet.build(torque, zeta_b, {})
-            verified.append(
-                evaluate_defaults(
-                    common,
-                    verify_points,
-                    crack_depth=crack_depth,
-                    options=options,
-                    mesh=mesh,
-                    seed=seed + 1 + i,
-                    n_workers=n_workers,
-                    backend=backend,
-                    stage="baseline",
-                    label="rank-1 T and ζ_b with the paper's key values held in every sweep",
-                )
-            )
+            label = "rank-1 T and ζ_b with the paper's key values held in every sweep"
+            verified.append(verify(common, 1 + i, "baseline", label))
     for j, (label, cand) in enumerate(baselines):
-        verified.append(
-            evaluate_defaults(
-                cand,
-                verify_points,
-                crack_depth=crack_depth,
-                options=options,
-                mesh=mesh,
-                seed=seed + 101 + j,
-                n_workers=n_workers,
-                backend=backend,
-                stage="baseline",
-                label=label,
-            )
-        )
+        verified.append(verify(cand, 101 + j, "baseline", label))
     t_verify = time.perf_counter() - t1
     searched = [c for c in verified if c.stage == "verify"]
     chosen = min(
