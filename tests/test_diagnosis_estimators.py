@@ -23,6 +23,7 @@ from gearfault.diagnosis.eps import eps_candidates, k_distances, knee
 from gearfault.diagnosis.estimators import (
     DBSCANDiagnoser,
     HDBSCANDiagnoser,
+    crack_arc_phases,
     dbscan_precomputed,
 )
 from gearfault.diagnosis.inputs import split_sections
@@ -248,6 +249,45 @@ def test_cracked_section_fault_teeth_are_those_beyond_eps(cls):
     assert 0.5 <= d.section_confidence[0] <= 1.0
 
 
+def test_crack_arc_phases_keeps_the_run_of_the_farthest_phase():
+    f = np.array([True, True, False, False, True, True])
+    # the farthest phase (index 5) is in the run 4, 5, 0, 1 (cyclic)
+    d = np.array([0.5, 0.2, 0.0, 0.0, 0.3, 0.9])
+    assert crack_arc_phases(f, d).tolist() == [True, True, False, False, True, True]
+    f = np.array([True, False, True, True, False, True, False])
+    d = np.array([0.4, 0.0, 0.6, 0.8, 0.0, 0.9, 0.0])
+    assert crack_arc_phases(f, d).tolist() == [False, False, False, False, False, True, False]
+    d[5] = 0.1  # now the run 2, 3 holds the farthest phase
+    assert crack_arc_phases(f, d).tolist() == [False, False, True, True, False, False, False]
+    for flags in (np.zeros(5, bool), np.ones(5, bool)):
+        assert crack_arc_phases(flags, np.arange(5.0)).tolist() == flags.tolist()
+
+
+@pytest.mark.parametrize("cls", ESTIMATORS)
+def test_a_fault_phase_off_the_crack_arc_is_periodic(cls):
+    """Teeth 0–4 relax after the crack (beyond Eps = 2e-3 A); tooth 12 alone sits 6e-3 A off.
+
+    With ``crack_arc`` (the default) only the arc 0–4 holds faults; without, tooth 12 too.
+    """
+    X, g = healthy_training()
+    offsets = crack_offsets(0.02, 0.6)
+    offsets[12] = 6e-3
+    arc = np.arange(Z) < 5
+    for crack_arc, expected in ((True, arc), (False, arc | (np.arange(Z) == 12))):
+        est = cls(
+            strobes_per_revolution=Z,
+            eps=2e-3,
+            noise_eps=3.0,
+            section_fault_share=0.02,
+            crack_arc=crack_arc,
+        ).fit(X, None, g)
+        d = est.diagnose(section(offsets))
+        assert (d.point_labels[:Z] == "fault").tolist() == expected.tolist(), crack_arc
+        assert d.section_labels[0] == "faulty"
+    with pytest.raises(ValueError, match="crack_arc = 'yes' must be True or False"):
+        cls(strobes_per_revolution=Z, crack_arc="yes").fit(X, None, g)
+
+
 @pytest.mark.parametrize("cls", ESTIMATORS)
 def test_fault_noise_moves_out_with_depth_as_in_fig22(cls):
     """Deeper cracks (larger first offset) make more teeth fault points (MODEL_NOTES C11)."""
@@ -314,6 +354,40 @@ def test_quasi_periodic_torus_is_regular(cls):
     d = est.diagnose(sec)
     assert d.section_labels[0] != "chaotic"
     assert d.descriptors[0].divergence < 0.1
+
+
+@pytest.mark.parametrize("cls", ESTIMATORS)
+def test_every_arc_of_a_torus_is_on_the_attractor(cls):
+    """A torus curve seen in three arcs of 60 / 25 / 15 % of the points, gaps 0.5 rad wide.
+
+    With Eps = 2e-3 A (above 3× the sampling gap of 5.7e-4 A, so the radius) the arcs are
+    6–12× the radius apart, so they are three clusters; all three lie on the invariant curve,
+    so no point is a fault (the largest-cluster rule of finite attractors would call the two
+    smaller arcs, 40 % of the points, faults).  Points moved radially off the curve by
+    0.025–0.05 A (12–25× the radius; HDBSCAN's GLOSH threshold, fitted on noise-free
+    training sections at 0.9997, lets points 2.5–5× the radius off pass) are faults.
+    """
+    X, g = healthy_training()
+    est = cls(strobes_per_revolution=Z, eps=2e-3).fit(X, None, g)
+    n = REVS * Z
+    s = ((math.sqrt(5) - 1) / 2 * np.arange(n)) % 1.0  # golden-mean rotation on [0, 1)
+    # monotone map of [0, 1) onto the arcs [0, 3), [3.5, 4.5), [5, 5.6) rad
+    theta = np.select(
+        [s < 0.6, s < 0.85],
+        [3.0 * s / 0.6, 3.5 + (s - 0.6) / 0.25],
+        5.0 + 0.6 * (s - 0.85) / 0.15,
+    )
+    u = 0.05 * np.c_[np.cos(theta), 0.5 * np.sin(theta)]
+    scale = np.array([AMPLITUDE, OMEGA * AMPLITUDE])
+    d = est.diagnose(CENTRE + u * scale)
+    assert d.section_labels[0] == "healthy"
+    assert set(np.unique(d.point_cluster).tolist()) == {0, 1, 2}
+    assert not np.any(d.point_labels == "fault")
+    off = u.copy()
+    moved = np.arange(7, n, 60)  # 7 points, on all three arcs
+    off[moved] *= 2.0  # 0.025–0.05 A radially outwards
+    d2 = est.diagnose(CENTRE + off * scale)
+    assert np.flatnonzero(d2.point_labels == "fault").tolist() == moved.tolist()
 
 
 def test_supervised_fit_tunes_eps_near_the_label_floor():

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import hashlib
 import io
 import json
 import zipfile
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -28,6 +31,14 @@ from gearfault.diagnosis.modelfile import (
 )
 
 CARD = {"training_data": {"points_sha256": "0" * 64}, "heldout_scores": {}}
+
+
+def reseal(json_path: Path, doc: dict[str, Any]) -> None:
+    """Write an edited model document with a matching content hash (as a forger would)."""
+    body = {k: v for k, v in doc.items() if k != "content_sha256"}
+    canonical = json.dumps(body, sort_keys=True, separators=(",", ":"), ensure_ascii=True)
+    doc["content_sha256"] = hashlib.sha256(canonical.encode()).hexdigest()
+    json_path.write_text(json.dumps(doc))
 
 
 def fitted(cls: type, reference: str) -> tuple[object, np.ndarray, np.ndarray]:
@@ -93,8 +104,6 @@ def test_edited_arrays_are_refused(tmp_path):
 
 def test_object_arrays_cannot_be_smuggled_in(tmp_path):
     """A rewritten npz with a pickled member and a matching (re-computed) hash still fails."""
-    import hashlib
-
     est, _, _ = fitted(DBSCANDiagnoser, "healthy")
     json_path, npz_path = save_model(tmp_path / "m", est, input_spec={}, card=CARD)
     buf = io.BytesIO()
@@ -107,27 +116,19 @@ def test_object_arrays_cannot_be_smuggled_in(tmp_path):
     npz_path.write_bytes(buf.getvalue())
     doc = json.loads(json_path.read_text())
     doc["arrays_sha256"] = hashlib.sha256(buf.getvalue()).hexdigest()
-    body = {k: v for k, v in doc.items() if k != "content_sha256"}
-    canonical = json.dumps(body, sort_keys=True, separators=(",", ":"), ensure_ascii=True)
-    doc["content_sha256"] = hashlib.sha256(canonical.encode()).hexdigest()
-    json_path.write_text(json.dumps(doc))
+    reseal(json_path, doc)
     with pytest.raises(ModelFileError, match="unreadable"):
         load_model(json_path)
 
 
 def test_incompatible_versions_are_refused(tmp_path):
-    import hashlib
-
     est, _, _ = fitted(DBSCANDiagnoser, "section")
     json_path, _ = save_model(tmp_path / "m", est, input_spec={}, card=CARD)
 
     def rewrite(**changes: object) -> None:
         doc = json.loads(json_path.read_text())
         doc.update(changes)
-        body = {k: v for k, v in doc.items() if k != "content_sha256"}
-        canonical = json.dumps(body, sort_keys=True, separators=(",", ":"), ensure_ascii=True)
-        doc["content_sha256"] = hashlib.sha256(canonical.encode()).hexdigest()
-        json_path.write_text(json.dumps(doc))
+        reseal(json_path, doc)
 
     rewrite(package_version="9.0.0")
     with pytest.raises(ModelFileError, match="incompatible with this gearfault"):
@@ -140,6 +141,25 @@ def test_incompatible_versions_are_refused(tmp_path):
         load_model(json_path)
     with pytest.raises(ModelFileError, match="cannot be read"):
         load_model(tmp_path / "missing")
+
+
+@pytest.mark.parametrize("cls", [DBSCANDiagnoser, HDBSCANDiagnoser])
+def test_a_file_from_before_crack_arc_behaves_as_it_did(tmp_path, cls):
+    """A file without the ``crack_arc`` option loads with it off, as it was written."""
+    X, g = healthy_training()
+    est = cls(strobes_per_revolution=Z, eps=2e-3, noise_eps=3.0, section_fault_share=0.02)
+    est.fit(X, None, g)
+    json_path, _ = save_model(tmp_path / "m", est, input_spec={}, card=CARD)
+    doc = json.loads(json_path.read_text())
+    del doc["params"]["crack_arc"]
+    reseal(json_path, doc)
+    old = load_model(json_path).estimator
+    assert old.crack_arc is False
+    offsets = crack_offsets(0.02, 0.6)
+    offsets[12] = 6e-3  # one fault tooth off the crack's arc
+    before = est.set_params(crack_arc=False).diagnose(section(offsets))
+    assert np.array_equal(old.diagnose(section(offsets)).point_labels, before.point_labels)
+    assert before.point_labels[12] == "fault"
 
 
 def test_version_rule_and_paths():

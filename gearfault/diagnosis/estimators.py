@@ -18,8 +18,12 @@ chaotic, each with a confidence.  Two ways of defining "the healthy density" (``
        averaged revolution is clustered: DBSCAN with MinPts = ``min_samples`` (5, as the
        paper) and radius ``max(eps, noise_eps × noise)``, or HDBSCAN with the same state
        tolerance.  The **attractor** is the largest cluster and every cluster at least
-       ``attractor_share`` of its size (a healthy period-k motion has k equal clusters); the
-       phases outside it are fault points, and every original point takes its phase's label;
+       ``attractor_share`` of its size (a healthy period-k motion has k equal clusters) — for
+       a quasi-periodic torus, whose points are not averaged, every cluster: each is an arc
+       of the same invariant curve; the phases outside it are fault points — in a
+       tooth-locked revolution only those of the one contiguous arc holding the farthest
+       phase (``crack_arc``: a crack perturbs a revolution once, the teeth after it relax) —
+       and every original point takes its phase's label;
     4. the section is faulty when its share of fault points reaches the fitted threshold.
 
     ``fit`` learns only hyper-parameters here: ω̂ of the scaling, Eps (see below), the chaos
@@ -88,7 +92,7 @@ from gearfault.diagnosis.scaling import (
     scale_section,
 )
 
-__all__ = ["DBSCANDiagnoser", "Diagnosis", "HDBSCANDiagnoser"]
+__all__ = ["DBSCANDiagnoser", "Diagnosis", "HDBSCANDiagnoser", "crack_arc_phases"]
 
 FloatArray = NDArray[np.float64]
 REFERENCES = ("section", "healthy")
@@ -183,6 +187,7 @@ class _PhaseResult:
     fault: NDArray[np.bool_]
     confidence: FloatArray
     cluster: NDArray[np.int64]
+    distance: FloatArray | None = None  # to the attractor [scaled units], when measured
 
 
 def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
@@ -315,7 +320,8 @@ def _period_set_decision(
 ) -> _PhaseResult:
     """Which phases of a regular section lie on the attractor.
 
-    The attractor clusters are the largest cluster and those at least ``share`` of its size.
+    For a finite attractor, its clusters are the largest cluster and those at least ``share``
+    of its size; for an extended one, every cluster (below).
 
     ``finite`` (the section recurs exactly: a periodic motion, whose attractor is a finite set
     of states)
@@ -323,11 +329,15 @@ def _period_set_decision(
         median of its ``inlier`` members, for DBSCAN its core samples): the seed paper's
         "distance from the centre of the single-period point set".  Density-connectivity
         would chain the slowly relaxing teeth of a cracked revolution into the cluster.
-    otherwise (an extended attractor: a torus curve, or a noise-dominated section)
-        periodic ⇔ an inlier of an attractor cluster, or within ``radius`` of one
-        (density-connectivity: the curve is the attractor).
+    otherwise (an extended attractor: a quasi-periodic torus, whose section is a closed curve)
+        periodic ⇔ an inlier of a cluster, or within ``radius`` of one (density-connectivity:
+        the curve is the attractor).  Every cluster counts, whatever its size: a radius set
+        by the sampling gap splits an unevenly sampled curve into arcs, and an arc of the
+        curve is on it.  With the largest-cluster rule, 3 healthy tori (1 of the 11 of the
+        reference set, 2 of the 4 of ``heldout_depth``) had 21–79 % of their points called
+        faults, while no cracked torus had more than 2 fault points.
     """
-    member = _attractor_mask(labels, share)
+    member = _attractor_mask(labels, share if finite else 0.0)
     n = points.shape[0]
     best = np.full(n, np.inf)
     owner = np.full(n, -1, dtype=np.int64)
@@ -360,7 +370,43 @@ def _period_set_decision(
     ratio = np.clip(np.where(np.isfinite(best), best, 1e300) / radius, 1e-300, 1e300)
     fault_conf = _sigmoid(sharpness * np.log(ratio))
     conf = np.where(fault, np.maximum(fault_conf, 0.5), 1.0 - np.minimum(fault_conf, 0.5))
-    return _PhaseResult(fault, conf, np.where(fault, -1, owner))
+    return _PhaseResult(fault, conf, np.where(fault, -1, owner), best)
+
+
+def crack_arc_phases(fault: NDArray[np.bool_], distance: FloatArray) -> NDArray[np.bool_]:
+    """The fault phases of one revolution that form the cracked tooth's arc.
+
+    A crack perturbs a steady revolution once, where the cracked tooth meshes; the phases
+    after it relax freely back, so the phases off the healthy orbit form one cyclically
+    contiguous run that contains the farthest phase.  Only that run is kept; fault phases
+    elsewhere in the revolution (the orbit's offset from the healthy one puts some relaxed
+    phases just beyond the radius) are cleared.
+
+    Parameters
+    ----------
+    fault : ndarray of bool, shape (z,)
+        Fault flag per phase of the averaged revolution, in strobe order.
+    distance : ndarray, shape (z,)
+        Distance of each phase from the attractor [scaled units].
+
+    Returns
+    -------
+    ndarray of bool, shape (z,)
+        The flags of the farthest phase's run (ties: the first farthest phase).
+    """
+    flags = np.asarray(fault, dtype=bool)
+    n = flags.size
+    if n == 0 or flags.all() or not flags.any():
+        return flags.copy()
+    far = int(np.argmax(np.where(flags, np.asarray(distance, dtype=np.float64), -np.inf)))
+    keep = np.zeros(n, dtype=bool)
+    keep[far] = True
+    for step in (1, -1):  # walk both ways from the farthest phase while the phases are faults
+        i = (far + step) % n
+        while flags[i] and not keep[i]:
+            keep[i] = True
+            i = (i + step) % n
+    return keep
 
 
 class _BaseDiagnoser(BaseEstimator):
@@ -371,6 +417,8 @@ class _BaseDiagnoser(BaseEstimator):
         _check_count("min_samples", self.min_samples, 2, 10000)
         if not isinstance(self.use_labels, bool | np.bool_):
             raise ValueError(f"use_labels = {self.use_labels!r} must be True or False")
+        if not isinstance(self.crack_arc, bool | np.bool_):
+            raise ValueError(f"crack_arc = {self.crack_arc!r} must be True or False")
         _check_choice("reference", self.reference, REFERENCES)
         _check_choice("scaling", self.scaling, ("auto", *SCALINGS))
         if self.reference == "section" and self.scaling == "global-robust":
@@ -508,7 +556,9 @@ class _BaseDiagnoser(BaseEstimator):
         phase is on the attractor — or carries tooth-locked structure, a crack: the radius is
         then ``eps`` (only how far each tooth is matters).  Otherwise the radius is
         ``max(eps, noise_eps × noise)``, which keeps false alarms on healthy noisy sections
-        at the trained rate.
+        at the trained rate.  With ``crack_arc`` and a tooth-locked averaged period of one
+        revolution, only the fault phases of the cracked tooth's arc are kept
+        (:func:`crack_arc_phases`).
         """
         pts = prep.avg.points
         n = pts.shape[0]
@@ -524,7 +574,21 @@ class _BaseDiagnoser(BaseEstimator):
             radius = eps if locked else self._radius(prep, eps, noise_eps)
         else:  # a curve sampled with gaps: points within the sampling gap are on it
             radius = max(eps, TORUS_GAP_FACTOR * _sampling_gap(pts))
-        return self._cluster_phases(pts, radius, finite)
+        res = self._cluster_phases(pts, radius, finite)
+        if (
+            locked
+            and self.crack_arc
+            and n == self.strobes_per_revolution
+            and res.distance is not None
+            and res.fault.any()
+        ):
+            keep = crack_arc_phases(res.fault, res.distance)
+            cleared = res.fault & ~keep
+            if cleared.any():  # beyond the radius but off the arc: periodic, undecided
+                cluster = np.where(cleared, 0, res.cluster)
+                confidence = np.where(cleared, 0.5, res.confidence)
+                return _PhaseResult(keep, confidence, cluster, res.distance)
+        return res
 
     def _point_faults(self, prep: _Prepared, eps: float, noise_eps: float) -> NDArray[np.bool_]:
         res = self._phase_result(prep, eps, noise_eps)
@@ -1016,7 +1080,8 @@ class DBSCANDiagnoser(_BaseDiagnoser):
     false_alarm_rate : float
         Largest share of healthy training points allowed to come out as fault, in [0, 0.5].
     attractor_share : float
-        Clusters at least this share of the largest one belong to the attractor, in (0, 1].
+        Clusters at least this share of the largest one belong to the attractor, in (0, 1]
+        (finite attractors; on a torus every cluster is an arc of the attractor).
     section_fault_share : float, optional
         Fault-point share making a regular section faulty; None: tuned (default 0.02, the
         dataset's run rule).
@@ -1037,6 +1102,11 @@ class DBSCANDiagnoser(_BaseDiagnoser):
         training).
     sharpness : float
         Slope of the logistic confidences.
+    crack_arc : bool
+        Section mode: in a tooth-locked section averaged over one revolution, keep only the
+        fault phases of the one contiguous arc that holds the farthest phase (a crack
+        perturbs a revolution once; :func:`crack_arc_phases`).  False: every phase beyond the
+        radius is a fault (model files written before this option behave so).
     """
 
     def __init__(
@@ -1062,6 +1132,7 @@ class DBSCANDiagnoser(_BaseDiagnoser):
         metric: str = "euclidean",
         use_labels: bool = True,
         sharpness: float = 6.0,
+        crack_arc: bool = True,
     ) -> None:
         self.min_samples = min_samples
         self.eps = eps
@@ -1083,6 +1154,7 @@ class DBSCANDiagnoser(_BaseDiagnoser):
         self.metric = metric
         self.use_labels = use_labels
         self.sharpness = sharpness
+        self.crack_arc = crack_arc
 
     def _specific_checks(self) -> None:
         return None
@@ -1310,6 +1382,7 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
         metric: str = "euclidean",
         use_labels: bool = True,
         sharpness: float = 6.0,
+        crack_arc: bool = True,
     ) -> None:
         self.min_samples = min_samples
         self.min_cluster_size = min_cluster_size
@@ -1333,6 +1406,7 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
         self.metric = metric
         self.use_labels = use_labels
         self.sharpness = sharpness
+        self.crack_arc = crack_arc
 
     def _specific_checks(self) -> None:
         _check_count("min_cluster_size", self.min_cluster_size, 2, 100000)

@@ -57,6 +57,9 @@ ESTIMATORS: dict[str, type] = {
     "HDBSCANDiagnoser": HDBSCANDiagnoser,
 }
 _TUPLE_PARAMS = ("eps_factors",)
+_LEGACY_PARAMS: dict[str, Any] = {"crack_arc": False}
+"""Estimator options added after format version 1 was fixed, with the value that reproduces
+what a file written without them did."""
 
 
 class ModelFileError(ValueError):
@@ -293,6 +296,9 @@ def load_model(path: str | Path) -> ModelFile:
     if name not in ESTIMATORS:
         raise _refuse(json_path, f"unknown estimator {name!r}")
     params = _unplain(document["params"])
+    # files written before an option existed behave as they did when they were written
+    for key, before in _LEGACY_PARAMS.items():
+        params.setdefault(key, before)
     for key in _TUPLE_PARAMS:
         if isinstance(params.get(key), list):
             params[key] = tuple(params[key])
