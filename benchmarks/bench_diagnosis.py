@@ -14,6 +14,17 @@
     (one-way ANOVA of the phase-plane points by phase, over the averaging period the
     diagnosers choose: one or a few revolutions) per held-out set and crack depth; the
     p-values say what no section classifier can find, whatever its rule.
+``python benchmarks/bench_diagnosis.py --ceiling``
+    What the per-point labels of a cracked section would gain from what no section shows:
+    the committed reference models' point macro F1 on each held-out set against two oracles
+    given the healthy twin's true state as the centre of the periodic set (within the
+    sections the model calls faulty, then with every section label right as well), with the
+    model's own arc rule and the best radius for that set; and the error of centre
+    estimates (median, the most relaxed phases) in units of the section's spread.
+``python benchmarks/bench_diagnosis.py --noise-training``
+    Training with noisy copies of the reference set (20–40 dB added): the whole HDBSCAN
+    diagnoser, or only its chaos rule, fitted on the augmented set; scored on the three
+    held-out sets (what noise robustness costs on clean data).
 ``python benchmarks/bench_diagnosis.py --timing``
     Fit/predict timings on the reference set, and the per-section DBSCAN against
     scikit-learn's on the same averaged revolutions (same-run ratio).
@@ -22,15 +33,19 @@
 from __future__ import annotations
 
 import argparse
+import os
 import time
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 DATASETS = ROOT / "datasets"
-RECORDINGS = Path("/work/shared/data/spectraquest-gfd")
+RECORDINGS = Path(
+    os.environ.get("GEARFAULT_RECORDINGS", ROOT.parent / "shared" / "data" / "spectraquest-gfd")
+)
 
 
 def study(splits: list[str]) -> None:
@@ -136,6 +151,153 @@ def detectability() -> None:
             )
 
 
+def _twin_states(data: Any, rate: float) -> dict[int, tuple[Any, Any, Any]]:
+    """Per faulty cracked run with a period-1 healthy twin: (phase means, twin state, phase).
+
+    In the run's phase-plane units (:mod:`gearfault.diagnosis.scaling`); the phase is the
+    strobe index modulo z₁.
+    """
+    from gearfault.diagnosis.scaling import phase_plane_scale
+
+    z = int(data.strobes_per_revolution)
+    out = {}
+    for rid, run in data.runs.iterrows():
+        if run["run_label"] != "faulty" or not bool(run["cracked"]):
+            continue
+        twin = int(run["twin_run_id"])
+        if twin not in data.runs.index or int(data.runs.loc[twin, "period"]) != 1:
+            continue
+        rows = data.groups == rid
+        centre, scale = phase_plane_scale(data.X[rows], rate)
+        u = (data.X[rows] - centre) / scale
+        state = ((data.X[data.groups == twin] - centre) / scale).mean(axis=0)
+        phase = np.arange(u.shape[0]) % z
+        means = np.array([u[phase == j].mean(axis=0) for j in range(z)])
+        out[int(rid)] = (means, state, phase)
+    return out
+
+
+def ceiling() -> None:
+    from sklearn.metrics import f1_score
+
+    from gearfault.diagnosis.estimators import crack_arc_phases
+    from gearfault.diagnosis.evaluate import load_sections
+    from gearfault.diagnosis.modelfile import load_model
+
+    radii = np.geomspace(5e-4, 1e-2, 31)
+    print(
+        "| set | model | point macro F1 | twin oracle in predicted-faulty sections | "
+        "+ every section label right | cracked runs with a period-1 twin |"
+    )
+    print("|---|---|---|---|---|---|")
+    errors: dict[str, dict[str, list[float]]] = {}
+    for name in ("heldout_operating", "heldout_depth", "heldout_noise"):
+        data = load_sections(DATASETS / name)
+        for model in ("reference-dbscan", "reference-hdbscan"):
+            est = load_model(ROOT / "models" / model).estimator
+            diag = est.diagnose(data.X, data.groups)
+            pred = np.asarray(diag.point_labels)
+            called = dict(zip(diag.section_ids, diag.section_labels, strict=True))
+            twins = _twin_states(data, float(est.rate_))
+            right = pred.copy()
+            for rid, run in data.runs.iterrows():
+                if run["run_label"] in ("healthy", "chaotic"):
+                    right[data.groups == rid] = (
+                        "periodic" if run["run_label"] == "healthy" else "chaotic"
+                    )
+            best = [0.0, 0.0]
+            for radius in radii:
+                inside, every = pred.copy(), right.copy()
+                for rid, (means, state, phase) in twins.items():
+                    rows = data.groups == rid
+                    dist = np.abs(means - state).max(axis=1)
+                    flags = dist > radius
+                    if est.crack_arc:  # the diagnoser's own arc rule, about the true centre
+                        flags = crack_arc_phases(flags, dist)
+                    lab = np.where(flags, "fault", "periodic")
+                    every[rows] = lab[phase]
+                    if called[rid] == "faulty":
+                        inside[rows] = lab[phase]
+                for i, labels in enumerate((inside, every)):
+                    best[i] = max(best[i], float(f1_score(data.y, labels, average="macro")))
+            as_is = float(f1_score(data.y, pred, average="macro"))
+            print(
+                f"| {name} | {model} | {as_is:.3f} | {best[0]:.3f} | {best[1]:.3f} | {len(twins)} |"
+            )
+        for means, state, _ in twins.values():
+            spread = float(np.sqrt(np.mean(np.sum((means - means.mean(axis=0)) ** 2, axis=1))))
+            median = np.median(means, axis=0)
+            worst = int(np.argmax(np.hypot(*(means - median).T)))
+            z = means.shape[0]
+            relaxed = means[[(worst - k) % z for k in (3, 4, 5)]].mean(axis=0)
+            e = errors.setdefault(name, {"median": [], "most relaxed phases": []})
+            e["median"].append(float(np.hypot(*(state - median))) / spread)
+            e["most relaxed phases"].append(float(np.hypot(*(state - relaxed))) / spread)
+    print("\n| set | centre estimate | median error / section spread |")
+    print("|---|---|---|")
+    for name, by in errors.items():
+        for how, vals in by.items():
+            print(f"| {name} | {how} | {np.median(vals):.2f} |")
+
+
+def _scores(est: Any, data: Any) -> str:
+    from gearfault.diagnosis.evaluate import Prediction, format_rate, score_predictions
+
+    d = est.diagnose(data.X, data.groups)
+    s = score_predictions(
+        data, Prediction(d.point_labels, np.asarray(d.section_ids, np.int64), d.section_labels)
+    )
+    r = s["rates"]
+    return (
+        f"{s['points']['macro_f1']:.3f} | {format_rate(r['large_crack_detection'])} | "
+        f"{format_rate(r['false_alarm_faulty'])} | {format_rate(r['chaos_recognition'])}"
+    )
+
+
+def noise_training() -> None:
+    from dataclasses import replace
+
+    from gearfault.diagnosis import rules
+    from gearfault.diagnosis.estimators import HDBSCANDiagnoser
+    from gearfault.diagnosis.evaluate import add_measurement_noise, load_sections
+    from gearfault.diagnosis.scaling import scale_section
+
+    reference = load_sections(DATASETS / "reference")
+    tests = [load_sections(DATASETS / n) for n in ("heldout_operating", "heldout_depth")]
+    tests.append(load_sections(DATASETS / "heldout_noise"))
+    print("| training | set | point macro F1 | q ≥ 1 mm found | false alarms | chaos recognised |")
+    print("|---|---|---|---|---|---|")
+    clean = HDBSCANDiagnoser(strobes_per_revolution=21).fit(
+        reference.X, reference.y, reference.groups
+    )
+    for t in tests:
+        print(f"| reference as is | {t.name} | {_scores(clean, t)} |")
+    for snrs in ((40.0, 30.0), (30.0, 20.0)):
+        parts = [reference]
+        for i, snr in enumerate(snrs):
+            noisy = add_measurement_noise(reference, snr, seed=100 + i)
+            shift = (i + 1) * 100_000  # distinct section ids for the noisy copies
+            parts.append(replace(noisy, groups=noisy.groups + shift))
+        X = np.vstack([p.X for p in parts])
+        y = np.concatenate([p.y for p in parts])
+        g = np.concatenate([p.groups for p in parts])
+        whole = HDBSCANDiagnoser(strobes_per_revolution=21).fit(X, y, g)
+        descs, chaotic = [], []
+        for gid in np.unique(g):
+            rows = g == gid
+            u = scale_section(X[rows], clean.scaling_, clean.rate_)
+            descs.append(rules.section_descriptors(u, 21)[0])
+            chaotic.append(bool(np.any(y[rows] == "chaotic")))
+        rule_only = HDBSCANDiagnoser(strobes_per_revolution=21).fit(
+            reference.X, reference.y, reference.groups
+        )
+        rule_only.chaos_rule_ = rules.fit_chaos_rule(descs, np.array(chaotic))[0]
+        tag = " + ".join(f"{s:g} dB" for s in snrs)
+        for label, est in ((f"+ {tag}, whole model", whole), (f"+ {tag}, chaos rule", rule_only)):
+            for t in tests:
+                print(f"| {label} | {t.name} | {_scores(est, t)} |")
+
+
 def timing() -> None:
     from scipy.spatial.distance import cdist
     from sklearn.cluster import DBSCAN
@@ -209,6 +371,8 @@ def main() -> None:
     )
     parser.add_argument("--real", action="store_true")
     parser.add_argument("--detectability", action="store_true")
+    parser.add_argument("--ceiling", action="store_true")
+    parser.add_argument("--noise-training", action="store_true")
     parser.add_argument("--timing", action="store_true")
     args = parser.parse_args()
     warnings.filterwarnings("ignore", category=RuntimeWarning)
@@ -218,6 +382,10 @@ def main() -> None:
         real()
     if args.detectability:
         detectability()
+    if args.ceiling:
+        ceiling()
+    if args.noise_training:
+        noise_training()
     if args.timing:
         timing()
 
