@@ -356,6 +356,43 @@ def test_quasi_periodic_torus_is_regular(cls):
     assert d.descriptors[0].divergence < 0.1
 
 
+def test_strobe_period_is_the_first_exact_lag_that_is_no_whole_revolution():
+    rng = np.random.default_rng(3)
+    states = rng.normal(size=(10, 2))
+    u = states[np.arange(REVS * Z) % 10]  # period 10 strobes, z₁ = 21 ∤ 10
+    assert R.strobe_period(u, Z) == 10
+    u7 = rng.normal(size=(7, 2))[np.arange(REVS * Z) % 7]
+    assert R.strobe_period(u7, Z) == 7  # 7 | 21, but 7 strobes are no whole revolution
+    cracked = crack_offsets(0.02, 0.6)[np.arange(REVS * Z) % Z][:, None] * DIRECTION[None, :]
+    assert R.strobe_period(cracked, Z) == 0  # repeats only after whole revolutions
+    noisy = u + 0.05 * rng.normal(size=u.shape)  # not exact any more
+    assert R.strobe_period(noisy, Z) == 0
+
+
+@pytest.mark.parametrize("model", ["reference-dbscan", "reference-hdbscan"])
+def test_committed_healthy_period_10_run_is_healthy(model):
+    """Run 218 of ``heldout_operating``: no crack, period 10 mesh strobes, revolution lag 2.
+
+    Its 42-phase averaged period mixes states (10 ∤ 42), so the phase means differ by more
+    than Eps and the tooth-lock test fires; before the lag test the reference models called
+    81 % of its points faults.  It repeats within 2 % of its spread after 2 strobes.
+    """
+    from pathlib import Path
+
+    from gearfault.diagnosis.evaluate import load_sections
+    from gearfault.diagnosis.modelfile import load_model
+
+    root = Path(__file__).resolve().parents[1]
+    data = load_sections(root / "datasets" / "heldout_operating")
+    run = data.runs.loc[218]
+    assert (run["crack_depth"], run["period"], run["run_label"]) == (0.0, 10, "healthy")
+    est = load_model(root / "models" / model).estimator
+    d = est.diagnose(data.X[data.groups == 218])
+    assert d.descriptors[0].strobe_period == 2
+    assert d.section_labels[0] == "healthy"
+    assert set(d.point_labels) == {"periodic"}
+
+
 @pytest.mark.parametrize("cls", ESTIMATORS)
 def test_every_arc_of_a_torus_is_on_the_attractor(cls):
     """A torus curve seen in three arcs of 60 / 25 / 15 % of the points, gaps 0.5 rad wide.

@@ -96,10 +96,9 @@ __all__ = ["DBSCANDiagnoser", "Diagnosis", "HDBSCANDiagnoser", "crack_arc_phases
 
 FloatArray = NDArray[np.float64]
 REFERENCES = ("section", "healthy")
-EXACT_RECURRENCE = 0.02
+EXACT_RECURRENCE = R.EXACT_RECURRENCE
 """Recurrence error at or below which a regular section is a periodic motion with a finite
-attractor (RK4 strobes of a periodic motion: ~1e-13; the pair's quasi-periodic tori: 0.06–0.3;
-noise-dominated sections: ≈ 1)."""
+attractor (:data:`gearfault.diagnosis.rules.EXACT_RECURRENCE`)."""
 TORUS_GAP_FACTOR = 3.0
 """An extended (torus) attractor's tolerance: this many times its 95 % nearest-neighbour gap
 (the physical labels use the same rule for a quasi-periodic twin, MODEL_NOTES §5)."""
@@ -550,6 +549,8 @@ class _BaseDiagnoser(BaseEstimator):
     def _phase_result(self, prep: _Prepared, eps: float, noise_eps: float) -> _PhaseResult:
         """Fault flags of the phases of a regular section (module docstring, step 3).
 
+        A section that repeats exactly after a lag that is no whole number of revolutions
+        (``strobe_period``) is a healthy period-k motion: every phase is on the attractor.
         A section whose phases differ significantly (the tooth-lock F test) while the motion
         is periodic (exact recurrence, or noise-dominated) either is a healthy period-k motion
         — its averaged revolution has a sub-period k ≥ 2 that z₁ does not divide, and every
@@ -562,7 +563,9 @@ class _BaseDiagnoser(BaseEstimator):
         """
         pts = prep.avg.points
         n = pts.shape[0]
-        if prep.desc.fixed_point:
+        if prep.desc.fixed_point or prep.desc.strobe_period:
+            # one state, or a motion repeating after a lag that is no whole number of
+            # revolutions: healthy (a crack's excitation repeats once per revolution)
             return _PhaseResult(np.zeros(n, bool), np.ones(n), np.zeros(n, dtype=np.int64))
         finite = _finite(prep.desc)
         locked = prep.avg.tooth_locked and finite

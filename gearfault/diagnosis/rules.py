@@ -27,6 +27,13 @@ quasi-periodic torus stays predictable.  Per section (normalised units,
 ``revolution_period``
     The smallest m whose recurrence error is within 1.5× (+1e-6) of the best: the averaging
     period P.
+``strobe_period``
+    The smallest lag L ≤ M z₁ strobes that z₁ does not divide at which the section recurs
+    exactly (recurrence error ≤ :data:`EXACT_RECURRENCE`), 0 if none.  A crack makes the
+    excitation repeat once per revolution, so a cracked pinion's steady motion can only
+    repeat after whole revolutions; exact recurrence at another lag is a healthy period-L
+    motion (its period need not divide the averaging period, e.g. 10 mesh periods against
+    P z₁ = 42).
 ``noise``
     From the within-phase scatter (phase = strobe index mod P·z₁): the RMS norm of the standard
     error of a phase-averaged point — the measurement noise after synchronous averaging (0 when
@@ -61,6 +68,7 @@ __all__ = [
     "DEFAULT_DETERMINISM_THRESHOLD",
     "DEFAULT_DIVERGENCE_THRESHOLD",
     "DEFAULT_RECURRENCE_THRESHOLD",
+    "EXACT_RECURRENCE",
     "LOCK_SIGNIFICANCE",
     "AveragedSection",
     "ChaosRule",
@@ -72,6 +80,7 @@ __all__ = [
     "predictability",
     "recurrence_errors",
     "section_descriptors",
+    "strobe_period",
     "symmetric_subperiod",
 ]
 
@@ -82,6 +91,9 @@ DEFAULT_DETERMINISM_THRESHOLD = 0.6
 DEFAULT_DIVERGENCE_THRESHOLD = 0.35
 LOCK_SIGNIFICANCE = 1e-3
 """False-lock probability of the tooth-lock F test on a section without tooth structure."""
+EXACT_RECURRENCE = 0.02
+"""Recurrence error at or below which a section repeats exactly (RK4 strobes of a periodic
+motion: ~1e-13; the pair's quasi-periodic tori: 0.06–0.3; noise-dominated sections: ≈ 1)."""
 _CLIP = 1e-6
 
 
@@ -117,6 +129,9 @@ class SectionDescriptors:
         Determinism of the within-phase residuals (points minus their phase mean, in strobe
         order): ≈ 1 when they are measurement noise (a periodic motion seen through noise),
         small when they drift deterministically (a torus whose phase means are no states).
+    strobe_period : int
+        Smallest exact-recurrence lag that is not a whole number of revolutions [strobes];
+        0: none (module docstring).
     """
 
     n_points: int
@@ -130,6 +145,7 @@ class SectionDescriptors:
     tooth_locked: bool
     fixed_point: bool
     residual_determinism: float = 1.0
+    strobe_period: int = 0
 
     def as_dict(self) -> dict[str, float]:
         """The descriptors as ``{name: value}``."""
@@ -307,6 +323,33 @@ def symmetric_subperiod(avg: AveragedSection, teeth: int | None, tolerance: floa
     return None
 
 
+def strobe_period(u: FloatArray, strobes_per_revolution: int, max_revolution_lag: int = 8) -> int:
+    """The smallest lag that is not a multiple of z₁ at which ``u`` recurs exactly.
+
+    Parameters
+    ----------
+    u : ndarray, shape (n, d)
+        Normalised section points in strobe order.
+    strobes_per_revolution : int
+        z₁.
+    max_revolution_lag : int
+        Lags up to this many revolutions (and at most 2n/3 strobes) are tried.
+
+    Returns
+    -------
+    int
+        The lag [strobes] whose recurrence error (:func:`recurrence_errors`) is at most
+        :data:`EXACT_RECURRENCE`, or 0 when there is none.
+    """
+    z = int(strobes_per_revolution)
+    n = u.shape[0]
+    lags = [k for k in range(1, max_revolution_lag * z + 1) if k % z and k <= (2 * n) // 3]
+    if not lags:
+        return 0
+    hits = np.flatnonzero(recurrence_errors(u, lags) <= EXACT_RECURRENCE)
+    return int(lags[int(hits[0])]) if hits.size else 0
+
+
 def _horizon(n: int, strobes_per_revolution: int | None) -> int:
     h = 2 * strobes_per_revolution if strobes_per_revolution else 42
     return max(1, min(h, n // 8))
@@ -354,6 +397,7 @@ def section_descriptors(
     resid = u - avg.points[avg.phase]
     res_spread = float(np.sqrt(np.mean(np.sum(resid**2, axis=1))))
     res_det = determinism(resid, embedding) if res_spread > FIXED_POINT_TOLERANCE else 1.0
+    period = strobe_period(u, z, max_revolution_lag) if z and z > 1 else 0
     desc = SectionDescriptors(
         n,
         spread,
@@ -366,6 +410,7 @@ def section_descriptors(
         avg.tooth_locked,
         False,
         float(res_det),
+        period,
     )
     return desc, avg
 
