@@ -255,6 +255,7 @@ def _scores(est: Any, data: Any) -> str:
 
 
 def noise_training() -> None:
+    import copy
     from dataclasses import replace
 
     from gearfault.diagnosis import rules
@@ -263,8 +264,9 @@ def noise_training() -> None:
     from gearfault.diagnosis.scaling import scale_section
 
     reference = load_sections(DATASETS / "reference")
-    tests = [load_sections(DATASETS / n) for n in ("heldout_operating", "heldout_depth")]
-    tests.append(load_sections(DATASETS / "heldout_noise"))
+    tests = [
+        load_sections(DATASETS / n) for n in ("heldout_operating", "heldout_depth", "heldout_noise")
+    ]
     print("| training | set | point macro F1 | q ≥ 1 mm found | false alarms | chaos recognised |")
     print("|---|---|---|---|---|---|")
     clean = HDBSCANDiagnoser(strobes_per_revolution=21).fit(
@@ -288,9 +290,7 @@ def noise_training() -> None:
             u = scale_section(X[rows], clean.scaling_, clean.rate_)
             descs.append(rules.section_descriptors(u, 21)[0])
             chaotic.append(bool(np.any(y[rows] == "chaotic")))
-        rule_only = HDBSCANDiagnoser(strobes_per_revolution=21).fit(
-            reference.X, reference.y, reference.groups
-        )
+        rule_only = copy.deepcopy(clean)  # the clean model with the augmented chaos rule
         rule_only.chaos_rule_ = rules.fit_chaos_rule(descs, np.array(chaotic))[0]
         tag = " + ".join(f"{s:g} dB" for s in snrs)
         for label, est in ((f"+ {tag}, whole model", whole), (f"+ {tag}, chaos rule", rule_only)):
