@@ -145,34 +145,17 @@ def confusion_matrix_png(
     size = 1.2 + 0.75 * len(labels)
     fig = Figure(figsize=(size + 1.2, size), layout="constrained")
     ax = fig.add_subplot(1, 1, 1)
-    totals = m.sum(axis=1, keepdims=True)
-    share = np.divide(m, totals, out=np.zeros_like(m), where=totals > 0)
-    image = ax.imshow(share, cmap="Blues", vmin=0.0, vmax=1.0)
-    for i in range(m.shape[0]):
-        for j in range(m.shape[1]):
-            value = m[i, j]
-            text = f"{int(value)}" if float(value).is_integer() else f"{value:.3g}"
-            ax.text(
-                j,
-                i,
-                text,
-                ha="center",
-                va="center",
-                fontsize=8,
-                color="white" if share[i, j] > 0.6 else "black",
-            )
-    ax.set_xticks(range(len(labels)), labels, fontsize=8, rotation=20)
-    ax.set_yticks(range(len(labels)), labels, fontsize=8)
+    image = _heat(ax, m, labels, title, fontsize=8)
     ax.set_xlabel(predicted_axis, fontsize=8)
     ax.set_ylabel(true_axis, fontsize=8)
-    ax.set_title(title, fontsize=8)
     cbar = fig.colorbar(image, ax=ax, shrink=0.8)
     cbar.set_label("share of the true class [–]", fontsize=7)
     cbar.ax.tick_params(labelsize=7)
     return figure_png(fig)
 
 
-def _heat(ax: Any, matrix: Any, labels: Sequence[str], title: str) -> Any:
+def _heat(ax: Any, matrix: Any, labels: Sequence[str], title: str, fontsize: float = 7) -> Any:
+    """Row-normalised heat map of a confusion matrix with the counts written in the cells."""
     m = np.asarray(matrix, dtype=np.float64)
     totals = m.sum(axis=1, keepdims=True)
     share = np.divide(m, totals, out=np.zeros_like(m), where=totals > 0)
@@ -185,11 +168,11 @@ def _heat(ax: Any, matrix: Any, labels: Sequence[str], title: str) -> Any:
                 f"{int(m[i, j])}" if float(m[i, j]).is_integer() else f"{m[i, j]:.3g}",
                 ha="center",
                 va="center",
-                fontsize=7,
+                fontsize=fontsize,
                 color="white" if share[i, j] > 0.6 else "black",
             )
-    ax.set_xticks(range(len(labels)), labels, fontsize=7, rotation=20)
-    ax.set_yticks(range(len(labels)), labels, fontsize=7)
+    ax.set_xticks(range(len(labels)), labels, fontsize=fontsize, rotation=20)
+    ax.set_yticks(range(len(labels)), labels, fontsize=fontsize)
     ax.set_title(title, fontsize=8)
     return image
 
