@@ -19,8 +19,10 @@
     the committed reference models' point macro F1 on each held-out set against two oracles
     given the healthy twin's true state as the centre of the periodic set (within the
     sections the model calls faulty, then with every section label right as well), with the
-    model's own arc rule and the best radius for that set; and the error of centre
-    estimates (median, the most relaxed phases) in units of the section's spread.
+    model's own arc rule and the best radius for that set; the error of centre
+    estimates (median, the most relaxed phases) in units of the section's spread; and the
+    chaos rule's thresholds fitted on each held-out set itself (the best any thresholds of
+    the three descriptors can do there) against the committed ones.
 ``python benchmarks/bench_diagnosis.py --noise-training``
     Training with noisy copies of the reference set (20–40 dB added): the whole HDBSCAN
     diagnoser, or only its chaos rule, fitted on the augmented set; scored on the three
@@ -240,6 +242,44 @@ def ceiling() -> None:
             print(f"| {name} | {how} | {np.median(vals):.2f} |")
 
 
+def chaos_ceiling() -> None:
+    """The committed chaos rule against the same rule fitted on each held-out set itself."""
+    from gearfault.diagnosis.evaluate import load_sections
+    from gearfault.diagnosis.inputs import split_sections
+    from gearfault.diagnosis.modelfile import load_model
+    from gearfault.diagnosis.rules import fit_chaos_rule, section_descriptors
+    from gearfault.diagnosis.scaling import scale_section
+
+    est = load_model(ROOT / "models" / "reference-hdbscan").estimator
+    print(
+        "\n| set | chaos rule | τ_r / τ_d / τ_h | chaotic sections recognised | "
+        "regular sections called chaotic |"
+    )
+    print("|---|---|---|---|---|")
+    for name in ("reference", "heldout_operating", "heldout_depth", "heldout_noise"):
+        data = load_sections(DATASETS / name)
+        secs = split_sections(data.X.shape[0], data.groups, min_rows=5)
+        descs = [
+            section_descriptors(
+                scale_section(data.X[sl], est.scaling_, est.rate_),
+                int(data.strobes_per_revolution),
+                max_revolution_lag=est.max_revolution_lag,
+                embedding=est.embedding,
+            )[0]
+            for sl in secs.slices()
+        ]
+        chaotic = np.array([bool(data.runs.loc[sid, "chaotic"]) for sid in secs.ids])
+        oracle, _ = fit_chaos_rule(descs, chaotic)
+        for how, rule in (("committed", est.chaos_rule_), ("fitted on this set", oracle)):
+            called = np.array([rule.is_chaotic(d) for d in descs])
+            print(
+                f"| {name} | {how} | {rule.recurrence_threshold:.3f} / "
+                f"{rule.determinism_threshold:.3f} / {rule.divergence_threshold:.3f} | "
+                f"{int((called & chaotic).sum())}/{int(chaotic.sum())} | "
+                f"{int((called & ~chaotic).sum())}/{int((~chaotic).sum())} |"
+            )
+
+
 def _scores(est: Any, data: Any) -> str:
     from gearfault.diagnosis.evaluate import Prediction, format_rate, score_predictions
 
@@ -384,6 +424,7 @@ def main() -> None:
         detectability()
     if args.ceiling:
         ceiling()
+        chaos_ceiling()
     if args.noise_training:
         noise_training()
     if args.timing:
