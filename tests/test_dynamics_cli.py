@@ -8,12 +8,18 @@ import numpy as np
 import pytest
 
 from gearfault.cli import main
-from gearfault.params import IntegrationOptions, Operating, paper_pair
+from gearfault.params import Crack, IntegrationOptions, MeshOptions, Operating, paper_pair
 from gearfault.plots.response import amplitude_spectrum, plot_response
 from gearfault.simulator.dynamics import Response, simulate
 from gearfault.simulator.dynamics.synthetic import synthetic_stiffness
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+STROBE_FIELDS = (
+    "mesh_strobe_time",
+    "mesh_strobe_state",
+    "revolution_strobe_time",
+    "revolution_strobe_state",
+)
 
 
 @pytest.fixture()
@@ -75,7 +81,7 @@ def test_simulate_command_writes_the_response_in_si(tmp_path, table_csv, capsys)
 
 
 def test_simulate_command_with_the_crack_model_and_strobes_only(tmp_path):
-    pytest.importorskip("gearfault.simulator.mesh.stiffness")
+    mesh_stiffness = pytest.importorskip("gearfault.simulator.mesh.stiffness").mesh_stiffness
     out = tmp_path / "c.npz"
     code = main(
         [
@@ -98,6 +104,24 @@ def test_simulate_command_with_the_crack_model_and_strobes_only(tmp_path):
     assert r.time.size == 0 and r.mesh_strobe_state.shape == (63, 10)
     assert r.parameters["crack"]["depth"] == 3e-3
     assert r.parameters["crack"]["angle"] == pytest.approx(math.radians(20.0), rel=1e-12)
+    # the CLI strobes are the library's for the same pair, operating point, crack and options
+    crack = Crack(depth=3e-3, angle=math.radians(20.0))
+    opts = IntegrationOptions(transient_revolutions=1, record_revolutions=3, store_series=False)
+    cracked = mesh_stiffness(paper_pair(), crack, MeshOptions())
+    lib = simulate(paper_pair(), Operating(), cracked, opts, crack=crack)
+    assert r.parameters_json == lib.parameters_json
+    for name in STROBE_FIELDS:
+        np.testing.assert_array_equal(getattr(r, name), getattr(lib, name), err_msg=name)
+    # and the crack shows in them: every state component of the healthy run's strobes differs
+    # by > 0.1 % of its largest value (measured ≥ 0.88 %, 15 % for x), far above round-off
+    healthy = simulate(
+        paper_pair(), Operating(), mesh_stiffness(paper_pair(), None, MeshOptions()), opts
+    )
+    np.testing.assert_array_equal(r.mesh_strobe_time, healthy.mesh_strobe_time)
+    scale = np.abs(healthy.mesh_strobe_state).max(axis=0)
+    change = np.abs(r.mesh_strobe_state - healthy.mesh_strobe_state).max(axis=0) / scale
+    assert np.all(change > 1e-3), change
+    assert change[4] > 0.05  # the transmission error x: measured 0.148
 
 
 def test_simulate_command_errors_are_one_line(tmp_path, table_csv, capsys):

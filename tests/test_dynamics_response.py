@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
+import re
 
 import numpy as np
 import pytest
 
-from gearfault.params import IntegrationOptions, Operating, Scenario, paper_pair
+from gearfault.params import IntegrationOptions, MeshOptions, Operating, Scenario, paper_pair
 from gearfault.simulator.dynamics import (
     Response,
     SimulationDiverged,
@@ -25,6 +27,37 @@ from gearfault.simulator.mesh.table import StiffnessTable
 PAIR = paper_pair()
 TABLE = synthetic_stiffness(21, 4.0e8, 0.05, crack_drop=0.2)
 SHORT = IntegrationOptions(transient_revolutions=2, record_revolutions=2, keep_every=8)
+STROBE_FIELDS = (
+    "mesh_strobe_time",
+    "mesh_strobe_state",
+    "revolution_strobe_time",
+    "revolution_strobe_state",
+)
+# no transmission-error excitation: only the stiffness ripple drives the mesh, the teeth stay
+# in contact and the run settles on a 1-revolution periodic orbit (after ~23 revolutions)
+STEADY_OPERATING = Operating(error_amplitude=0.0)
+STEADY = IntegrationOptions(
+    transient_revolutions=200, record_revolutions=2, keep_every=8, steady_state_tolerance=1e-9
+)
+
+
+def static_mesh_force_from_geometry(operating: Operating) -> float:
+    """T₁ / (r_b1 cos β_b) [N] from the pinion's raw data (ISO 21771), not from the model."""
+    g = PAIR.pinion
+    alpha_t = math.atan(math.tan(g.normal_pressure_angle) / math.cos(g.helix_angle))
+    r_b1 = g.teeth * g.normal_module * math.cos(alpha_t) / (2.0 * math.cos(g.helix_angle))
+    beta_b = math.atan(math.tan(g.helix_angle) * math.cos(alpha_t))
+    return operating.input_torque / (r_b1 * math.cos(beta_b))
+
+
+def assert_same_response(a: Response, b: Response) -> None:
+    """Every field of ``a`` equals ``b`` exactly (arrays bit for bit, the parameters JSON)."""
+    for name in a.field_names():
+        x, y = getattr(a, name), getattr(b, name)
+        if isinstance(x, np.ndarray):
+            np.testing.assert_array_equal(x, y, err_msg=name)
+        else:
+            assert x == y, name
 
 
 @pytest.fixture(scope="module")
@@ -71,6 +104,25 @@ def test_mesh_quantities_are_consistent_with_the_model(response):
         k[~apart] * dead_zone(delta[~apart], b),
         rtol=1e-7,
     )
+    # momentum balance of the line-of-action coordinate: m_e ẍ = T₁/r_b1 − cos β_b F.  x has
+    # no bearing spring or damper and the model has no gravity, so over a whole period of a
+    # periodic steady state ∫ẍ dt = 0 and the mean of F is exactly T₁ / (r_b1 cos β_b).
+    # (an independent physical check on a second, steady run)
+    r = simulate(PAIR, STEADY_OPERATING, TABLE, STEADY)
+    run = r.parameters["run"]
+    assert run["steady_state_reached"] and run["steady_period_revolutions"] == 1
+    assert run["transient_revolutions_run"] < 200
+    assert r.contact_loss_fraction() == 0.0  # no impacts: a smooth force, well sampled
+    f0 = static_mesh_force_from_geometry(STEADY_OPERATING)
+    assert f0 == pytest.approx(6295.36, rel=1e-5)  # 100 N·m / (17.150 mm × cos 22.16°)
+    assert build_model(PAIR, STEADY_OPERATING, TABLE).static_mesh_force == pytest.approx(
+        f0, rel=1e-12
+    )
+    assert np.ptp(r.mesh_force) > 0.1 * f0  # the force really varies (measured 15 % of F₀)
+    # mean over each recorded revolution (16 samples per mesh period, 336 per revolution):
+    # measured |mean/F₀ − 1| ≈ 3e-10, the residual drift left by the 1e-9 steady tolerance
+    per_revolution = r.mesh_force.reshape(2, -1).mean(axis=1)
+    np.testing.assert_allclose(per_revolution, f0, rtol=1e-8)
 
 
 def test_parameters_record_the_run(response):
@@ -113,15 +165,19 @@ def test_response_arrays_are_read_only(response):
 
 
 def test_strobes_only_bounds_memory():
-    r = simulate(
-        PAIR,
-        Operating(),
-        TABLE,
-        IntegrationOptions(transient_revolutions=1, record_revolutions=30, store_series=False),
+    strobes_only = IntegrationOptions(
+        transient_revolutions=1, record_revolutions=30, store_series=False
     )
+    r = simulate(PAIR, Operating(), TABLE, strobes_only)
     assert r.time.size == 0 and r.state.shape == (0, 10) and r.mesh_force.size == 0
     assert r.mesh_strobe_state.shape == (630, 10)
     assert r.revolution_strobe_state.shape == (30, 10)
+    # storing the series changes nothing else: the strobes are those of the full run, bit for bit
+    full = simulate(PAIR, Operating(), TABLE, dataclasses.replace(strobes_only, store_series=True))
+    assert full.time.size == 30 * 21 * 128
+    for name in STROBE_FIELDS:
+        np.testing.assert_array_equal(getattr(r, name), getattr(full, name), err_msg=name)
+    np.testing.assert_array_equal(r.mesh_strobe_state, full.state[::128])
 
 
 def test_reference_and_fast_responses_share_instants():
@@ -154,7 +210,7 @@ def test_blow_up_raises_a_value_error_naming_the_parameters():
     assert "natural angular frequency × mesh period" in err.reason or "finite" in err.reason
 
 
-def test_simulate_many_records_failures_and_goes_on():
+def test_simulate_many_records_failures_and_goes_on(response):
     good = SimulationJob(PAIR, Operating(), TABLE, SHORT, label="good")
     bad = SimulationJob(
         PAIR,
@@ -171,10 +227,13 @@ def test_simulate_many_records_failures_and_goes_on():
     assert json.loads(out[1].parameters_json)["integration"]["steps_per_mesh_period"] == 8
     assert isinstance(out[2], SimulationFailure) and "pinion_teeth = 20" in out[2].reason
     np.testing.assert_array_equal(out[0].state, out[3].state)  # deterministic
+    # the good runs are the single simulate(PAIR, Operating(), TABLE, SHORT) run, field by field
+    assert_same_response(out[0], response)
+    assert_same_response(out[3], response)
 
 
 def test_scenario_input_builds_the_table():
-    pytest.importorskip("gearfault.simulator.mesh.stiffness")
+    mesh_stiffness = pytest.importorskip("gearfault.simulator.mesh.stiffness").mesh_stiffness
     scenario = Scenario(
         integration=IntegrationOptions(transient_revolutions=1, record_revolutions=1, keep_every=16)
     )
@@ -182,6 +241,17 @@ def test_scenario_input_builds_the_table():
     assert r.parameters["stiffness"]["description"].startswith("potential-energy")
     assert r.parameters["crack"] is None
     assert r.time.size == 21 * 128 // 16
+    # the scenario run is the explicit run with the healthy potential-energy table
+    healthy = mesh_stiffness(PAIR, None, MeshOptions())
+    lib = simulate(PAIR, Operating(), healthy, scenario.integration)
+    assert r.parameters["stiffness"] == lib.parameters["stiffness"]
+    assert_same_response(r, lib)
+    assert np.abs(r.state[:, 4]).max() > 1e-6  # a loaded mesh, not an all-zero state
+
+
+def whole(message: str) -> str:
+    """A pattern matching exactly ``message`` (``pytest.raises`` searches)."""
+    return f"^{re.escape(message)}$"
 
 
 def test_bad_inputs_are_rejected_with_the_range():
@@ -193,3 +263,47 @@ def test_bad_inputs_are_rejected_with_the_range():
         simulate(PAIR, Operating(), TABLE, SHORT, reference_rtol=0.1)
     with pytest.raises(ValueError, match="steady_state_tolerance"):
         IntegrationOptions(steady_state_tolerance=-1.0)
+    # the whole messages: NAME = VALUE is out of range; allowed RANGE (open ends as parentheses)
+    # and, for a choice, the allowed choices
+    opts = "IntegrationOptions."
+    cases = [
+        (
+            lambda: simulate(PAIR, Operating(), TABLE, SHORT, method="euler"),  # type: ignore[arg-type]
+            "method = 'euler' is not allowed; choose 'fast' or 'reference'",
+        ),
+        (
+            lambda: simulate(PAIR, Operating(), TABLE, SHORT, initial_state=np.zeros(6)),
+            "initial_state must be 10 finite numbers [m, m/s], got shape (6,)",
+        ),
+        (
+            lambda: simulate(PAIR, Operating(), TABLE, SHORT, initial_state=np.full(10, np.nan)),
+            "initial_state must be 10 finite numbers [m, m/s], got shape (10,)",
+        ),
+        (
+            lambda: simulate(PAIR, Operating(), TABLE, SHORT, reference_rtol=0.1),
+            "reference_rtol = 0.1 is out of range; allowed (0, 0.01)",
+        ),
+        (
+            lambda: simulate(PAIR, Operating(), TABLE, SHORT, reference_rtol=0.0),
+            "reference_rtol = 0.0 is out of range; allowed (0, 0.01)",
+        ),
+        (
+            lambda: IntegrationOptions(steady_state_tolerance=-1.0),
+            opts + "steady_state_tolerance = -1 is out of range; allowed [0, 1)",
+        ),
+        (
+            lambda: IntegrationOptions(steady_state_tolerance=1.0),
+            opts + "steady_state_tolerance = 1 is out of range; allowed [0, 1)",
+        ),
+        (
+            lambda: IntegrationOptions(steps_per_mesh_period=4),
+            opts + "steps_per_mesh_period = 4 is out of range; allowed [8, 100000]",
+        ),
+        (
+            lambda: IntegrationOptions(keep_every=0),
+            opts + "keep_every = 0 is out of range; allowed [1, 1000000]",
+        ),
+    ]
+    for call, message in cases:
+        with pytest.raises(ValueError, match=whole(message)):
+            call()
