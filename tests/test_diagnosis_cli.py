@@ -3,12 +3,19 @@
 from __future__ import annotations
 
 import json
+import re
+from collections import Counter
 from pathlib import Path
+from typing import Any
 
+import numpy as np
+import pandas as pd
 import pytest
 from recordings import RECORDINGS as SPECTRAQUEST
 
 from gearfault.cli import main
+from gearfault.diagnosis.evaluate import SectionData, load_sections
+from gearfault.diagnosis.modelfile import load_model
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "datasets" / "reference"
@@ -41,18 +48,90 @@ def model(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
-def test_train_writes_model_and_card(model: Path, capsys: pytest.CaptureFixture[str]) -> None:
+@pytest.fixture(scope="module")
+def heldout_diagnosis(model: Path) -> tuple[SectionData, Any]:
+    """The held-out set and the written model's diagnosis of it, made with the library."""
+    data = load_sections(HELDOUT)
+    return data, load_model(model).estimator.diagnose(data.X, data.groups)
+
+
+def _listed(params: dict[str, Any]) -> dict[str, Any]:
+    """``get_params`` as the JSON card stores it (tuples become lists)."""
+    return {k: list(v) if isinstance(v, tuple) else v for k, v in params.items()}
+
+
+def test_train_writes_model_and_card(
+    model: Path,
+    heldout_diagnosis: tuple[SectionData, Any],
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from sklearn.metrics import accuracy_score, adjusted_rand_score, f1_score
+
+    from gearfault.diagnosis.estimators import HDBSCANDiagnoser
+
     doc = json.loads(model.with_suffix(".json").read_text())
     card = doc["card"]
     assert card["training_data"]["n_sections"] == 256
-    assert len(card["training_data"]["points_sha256"]) == 64
-    assert card["training_data"]["dataset_recipe_sha256"]
+    # the checksum is that of the very points the library reads from the training directory
+    trained = load_sections(REFERENCE)
+    assert card["training_data"]["points_sha256"] == trained.digest()
+    assert card["training_data"]["n_points"] == trained.X.shape[0] == 256 * 420
+    manifest = json.loads((REFERENCE / "manifest.json").read_text())
+    assert card["training_data"]["dataset_recipe_sha256"] == manifest["recipe_sha256"]
+    # held-out scores: the written model, loaded and scored here, gives the card's numbers
+    test, d = heldout_diagnosis
     scores = card["heldout_scores"]["heldout_operating"]
-    assert 0.0 <= scores["point_macro_f1"] <= 1.0
+    point_f1 = f1_score(
+        test.y, d.point_labels, average=None, labels=["periodic", "fault", "chaotic"]
+    )
+    assert scores["point_macro_f1"] == pytest.approx(
+        f1_score(test.y, d.point_labels, average="macro"), abs=1e-12
+    )
+    assert scores["point_f1"] == pytest.approx(
+        dict(zip(["periodic", "fault", "chaotic"], point_f1, strict=True)), abs=1e-12
+    )
+    assert scores["point_accuracy"] == pytest.approx(
+        accuracy_score(test.y, d.point_labels), abs=1e-12
+    )
+    assert scores["adjusted_rand_index"] == pytest.approx(
+        adjusted_rand_score(test.y, d.point_labels), abs=1e-12
+    )
+    runs = test.runs.loc[d.section_ids]
+    truth = runs["run_label"].to_numpy().astype(str)
+    assert scores["section_macro_f1"] == pytest.approx(
+        f1_score(truth, d.section_labels, average="macro"), abs=1e-12
+    )
+    assert scores["section_accuracy"] == pytest.approx(
+        accuracy_score(truth, d.section_labels), abs=1e-12
+    )
+    regular = ~runs["chaotic"].to_numpy(dtype=bool)
+    depth = runs["crack_depth"].to_numpy(dtype=np.float64)
+    big = regular & (depth >= 1e-3)
     found = scores["rates_with_counts"]["large_crack_detection"]
+    assert (found["count"], found["of"]) == (
+        int(np.sum(d.section_labels[big] == "faulty")),
+        int(big.sum()),
+    )
     assert found["count"] / found["of"] == pytest.approx(scores["large_crack_detection"])
     low, high = found["interval_95"]
     assert low <= scores["large_crack_detection"] <= high
+    alarms = scores["rates_with_counts"]["false_alarm_faulty"]
+    healthy = regular & (depth == 0)
+    assert (alarms["count"], alarms["of"]) == (
+        int(np.sum(d.section_labels[healthy] == "faulty")),
+        int(healthy.sum()),
+    )
+    chaos = scores["rates_with_counts"]["chaos_recognition"]
+    assert (chaos["count"], chaos["of"]) == (
+        int(np.sum(d.section_labels[truth == "chaotic"] == "chaotic")),
+        int(np.sum(truth == "chaotic")),
+    )
+    # hyper-parameters: the loaded estimator's, the file's, and the defaults (no flag given)
+    assert card["hyper_parameters"] == _listed(load_model(model).estimator.get_params())
+    assert card["hyper_parameters"] == doc["params"]
+    assert card["hyper_parameters"] == _listed(
+        HDBSCANDiagnoser(strobes_per_revolution=21).get_params()
+    )
     assert card["hyper_parameters"]["min_samples"] == 5
     assert doc["input"] == {
         "kind": "section",
@@ -104,7 +183,10 @@ def test_evaluate_passes_and_fails_the_bar(
 
 
 def test_diagnose_dataset_writes_table_json_and_plot(
-    model: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    model: Path,
+    heldout_diagnosis: tuple[SectionData, Any],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
 ) -> None:
     csv, js, png = tmp_path / "t.csv", tmp_path / "t.json", tmp_path / "f.png"
     rc = main(
@@ -130,6 +212,22 @@ def test_diagnose_dataset_writes_table_json_and_plot(
     doc = json.loads(js.read_text())
     assert len(doc["points"]["labels"]) == 256 * 420
     assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b"\x89PNG"
+    # the files hold exactly the library's diagnosis of the same points
+    test, d = heldout_diagnosis
+    assert doc["points"]["labels"] == d.point_labels.tolist()
+    assert doc["points"]["section"] == test.groups.tolist()
+    table = pd.read_csv(csv)
+    assert table["section"].tolist() == d.section_ids.tolist()
+    assert table["label"].tolist() == d.section_labels.tolist()
+    assert [row["label"] for row in doc["sections"]] == d.section_labels.tolist()
+    np.testing.assert_allclose(table["confidence"], d.section_confidence, rtol=1e-12)
+    assert table["dataset_label"].tolist() == test.runs.loc[d.section_ids, "run_label"].tolist()
+    # measured: 241 of 256 sections (94.1 %) get their physical run label; the misses are
+    # 13 faulty runs, every one q = 0.5 mm, called healthy, and 2 healthy runs called chaotic
+    hit = table["label"] == table["dataset_label"]
+    assert int(hit.sum()) == 241
+    missed = Counter(zip(table["dataset_label"][~hit], table["label"][~hit], strict=True))
+    assert missed == {("faulty", "healthy"): 13, ("healthy", "chaotic"): 2}
 
 
 def test_diagnose_a_response_file(
@@ -159,7 +257,13 @@ def test_tampered_model_is_a_one_line_error(
     bad.with_suffix(".npz").write_bytes(model.with_suffix(".npz").read_bytes())
     assert main(["evaluate", "--model", str(bad), "--data", str(HELDOUT)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "content hash mismatch" in err[0]
+    recorded = json.loads(text)["content_sha256"][:12]
+    assert len(err) == 1
+    assert re.fullmatch(
+        rf"gearfault: error: model \S*bad\.json: content hash mismatch \(recorded {recorded}…, "
+        r"actual [0-9a-f]{12}…\): the file was edited or damaged; refusing to use it",
+        err[0],
+    )
 
 
 @pytest.mark.skipif(not (RECORDINGS / "h30hz0.csv.gz").exists(), reason="recordings absent")
@@ -195,8 +299,13 @@ def test_section_model_refuses_recording_flags(
     for flag, value in (("--rpm", "10000"), ("--fs", "112000")):
         assert main(["diagnose", "--model", str(model), str(HELDOUT), flag, value]) == 2
         err = capsys.readouterr().err
-        assert err.count("\n") == 1
-        assert f"{flag} applies to recordings; this model (ref-hdbscan.json) judges" in err
+        assert err == (
+            f"gearfault: error: {flag} applies to recordings; this model (ref-hdbscan.json) "
+            "judges Poincaré sections\n"
+        )
     rc = main(["train", "--data", str(HELDOUT), "--method", "dbscan", "--out", "x", "--rpm", "1"])
     assert rc == 2
-    assert "--rpm applies to --recordings" in capsys.readouterr().err
+    assert capsys.readouterr().err == (
+        "gearfault: error: --rpm applies to --recordings; a dataset's sections need no "
+        "revolutions\n"
+    )

@@ -153,7 +153,11 @@ def test_splits_share_no_run_and_no_operating_point():
     train_d = set(data.runs.loc[list(depth.train), "crack_depth"]) - {0.0}
     test_d = set(data.runs.loc[list(depth.test), "crack_depth"]) - {0.0}
     assert train_d == {1e-3, 3e-3} and test_d == {2e-3}
-    with pytest.raises(ValueError, match="not known"):
+    with pytest.raises(
+        ValueError,
+        match=r"^split 'random' is not known; use grouped\[:K\], region:PARAM\[:LOW\|HIGH\], "
+        r"depth, noise:SNR,…$",
+    ):
         make_splits(data, "random")
 
 
@@ -181,17 +185,54 @@ def test_methods_run_on_the_same_splits_and_the_report_lists_them():
         assert f"| {name} |" in table
 
 
+def raw_points(root: Path) -> pd.DataFrame:
+    """The points table of a dataset directory, read from its parquet parts directly."""
+    import json
+
+    manifest = json.loads((root / "manifest.json").read_text())
+    parts = sorted(f for f in manifest["files"] if f.startswith("points/"))
+    assert len(parts) == manifest["n_chunks"]
+    return pd.concat([pd.read_parquet(root / f) for f in parts], ignore_index=True)
+
+
 @pytest.mark.skipif(not (REFERENCE / "manifest.json").exists(), reason="no reference dataset")
 def test_load_sections_of_the_committed_reference_set():
+    import hashlib
+
     data = load_sections(REFERENCE)
     assert data.strobes_per_revolution == 21 and data.coordinates == ("y1", "v_y1")
     assert data.X.shape == (data.y.size, 2)
     sizes = np.bincount(np.unique(data.groups, return_inverse=True)[1])
     assert set(sizes.tolist()) == {420}  # 20 revolutions × 21 mesh strobes per run
     assert set(np.unique(data.y)) <= {"periodic", "fault", "chaotic"}
-    assert len(data.digest()) == 64
+    raw = raw_points(REFERENCE)
+    mesh = raw[raw["section"] == "mesh"].sort_values(["run_id", "strobe"], kind="stable")
+    # run 1 (chaotic, chunk 0) and run 199 (faulty, q = 4 mm, chunk 6): the coordinates on disk
+    for r in (1, 199):
+        want = mesh[mesh["run_id"] == r]
+        assert want["strobe"].tolist() == list(range(420))
+        np.testing.assert_array_equal(data.X[data.groups == r], want[["x0", "x1"]].to_numpy())
+        assert data.y[data.groups == r].tolist() == want["label"].tolist()
+    # per-label counts of the raw mesh points (periodic 49254, fault 19206, chaotic 39060)
+    labels, counts = np.unique(data.y, return_counts=True)
+    assert dict(zip(labels.tolist(), counts.tolist(), strict=True)) == (
+        mesh["label"].value_counts().to_dict()
+    )
+    # the training-data checksum: SHA-256 of points, labels and run ids in (run, strobe) order
+    h = hashlib.sha256()
+    h.update(np.ascontiguousarray(mesh[["x0", "x1"]].to_numpy(), dtype=np.float64).tobytes())
+    h.update("\n".join(mesh["label"].tolist()).encode())
+    h.update(mesh["run_id"].to_numpy().astype(np.int64).tobytes())
+    assert data.digest() == h.hexdigest()
     rev = load_sections(REFERENCE, "revolution")
     assert rev.strobes_per_revolution == 1
+    want = raw[(raw["section"] == "revolution") & (raw["run_id"] == 199)].sort_values("strobe")
+    assert want["strobe"].tolist() == list(range(20))
+    np.testing.assert_array_equal(rev.X[rev.groups == 199], want[["x0", "x1"]].to_numpy())
+    with pytest.raises(
+        ValueError, match=r"^section = 'poincare' is not allowed; choose 'mesh' or 'revolution'$"
+    ):
+        load_sections(REFERENCE, "poincare")
 
 
 def test_wilson_interval_matches_scipy_and_reports_counts():
@@ -206,7 +247,7 @@ def test_wilson_interval_matches_scipy_and_reports_counts():
         assert high == pytest.approx(want.high, abs=1e-12)
     # 12 of 13: 92.3 % but the interval reaches down to 66.7 %
     assert wilson_interval(12, 13)[0] == pytest.approx(0.6669, abs=1e-4)
-    with pytest.raises(ValueError, match="successes = 5, trials = 3"):
+    with pytest.raises(ValueError, match=r"^successes = 5, trials = 3; allowed 0 ≤ k ≤ n, n ≥ 1$"):
         wilson_interval(5, 3)
-    with pytest.raises(ValueError, match="confidence"):
+    with pytest.raises(ValueError, match=r"^confidence = 1\.0 is out of range; allowed \(0, 1\)$"):
         wilson_interval(1, 3, confidence=1.0)
