@@ -103,6 +103,18 @@ def _type_ok(value: Any, annotation: Any) -> bool:
     return isinstance(value, annotation)
 
 
+def _type_text(annotation: Any) -> str:
+    """``annotation`` in words, as a config file author would write the value."""
+    origin = typing.get_origin(annotation)
+    if origin in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(annotation) if a is not type(None)]
+        return " or ".join(_type_text(a) for a in args)
+    if origin is typing.Literal:
+        return f"one of {typing.get_args(annotation)}"
+    words = {bool: "true or false", int: "a whole number", float: "a number", str: "a string"}
+    return words.get(annotation, getattr(annotation, "__name__", str(annotation)))
+
+
 def _build(cls: type, data: Any, where: str, base: Any = None) -> Any:
     if not isinstance(data, dict):
         raise ValueError(f"config [{where}] must be a table of keys, got {type(data).__name__}")
@@ -117,8 +129,18 @@ def _build(cls: type, data: Any, where: str, base: Any = None) -> Any:
         if not _type_ok(value, hints[key]):
             raise ValueError(
                 f"config [{where}].{key} = {value!r} has the wrong type "
-                f"({type(value).__name__}); expected {hints[key]}"
+                f"({type(value).__name__}); expected {_type_text(hints[key])}"
             )
+    if base is None:
+        missing = [
+            f.name
+            for f in dataclasses.fields(cls)
+            if f.default is dataclasses.MISSING
+            and f.default_factory is dataclasses.MISSING
+            and f.name not in data
+        ]
+        if missing:
+            raise ValueError(f"config [{where}]: missing required key(s) {missing}")
     if base is not None:
         return dataclasses.replace(base, **data)
     return cls(**data)

@@ -198,7 +198,9 @@ def run_tasks(
         raise ValueError(f"func must be callable, got {func!r}")
     workers = _check_workers(n_workers)
     if scheduler is not None and backend != "dask":
-        raise ValueError(f"scheduler is only used with backend='dask', got backend={backend!r}")
+        raise ValueError(
+            f"scheduler = {scheduler!r} is only used with backend='dask', got backend={backend!r}"
+        )
     task_list = list(tasks)
     seeds: Sequence[np.random.SeedSequence | None] = (
         [None] * len(task_list) if seed is None else task_seeds(seed, len(task_list))

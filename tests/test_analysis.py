@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -221,17 +222,28 @@ def test_blow_up_raises_simulation_diverged(healthy):
     oper = op(speed=1000 * 2 * math.pi / 60)
     with pytest.raises(SimulationDiverged) as info:
         analyse_run(PAIR, oper, healthy, IntegrationOptions(steps_per_mesh_period=8))
-    assert "runaway" in str(info.value) or "finite" in str(info.value)
+    message = str(info.value)
+    assert message.startswith("simulation diverged at t = ")
+    assert "runaway amplitude: |x| = " in message
+    assert re.search(r"exceeds [\d.]+ m \(largest natural angular frequency × mesh period", message)
+    assert "speed = 1000 r/min" in message and "steps per mesh period = 8," in message
 
 
 def test_bad_arguments_name_the_parameter(healthy):
-    with pytest.raises(ValueError, match="series_every"):
+    with pytest.raises(
+        ValueError, match=re.escape("series_every = -1 is out of range; allowed whole numbers >= 0")
+    ):
         analyse_run(PAIR, REGULAR, healthy, series_every=-1)
-    with pytest.raises(ValueError, match="rel_tol"):
+    with pytest.raises(
+        ValueError, match=re.escape("rel_tol = 0.0 is out of range; allowed (0, 1)")
+    ):
         analyse_run(PAIR, REGULAR, healthy, rel_tol=0.0)
-    with pytest.raises(ValueError, match="initial_state"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape("initial_state must be 10 finite numbers [m, m/s], got shape (2,)"),
+    ):
         analyse_run(PAIR, REGULAR, healthy, initial_state=[0.0, 1.0])
-    with pytest.raises(ValueError, match="pair"):
+    with pytest.raises(ValueError, match=r"^pair must be a GearPair or a Scenario, got str$"):
         analyse_run("not a pair", REGULAR, healthy)  # type: ignore[arg-type]
 
 

@@ -34,30 +34,57 @@ def test_partial_sections_keep_defaults(tmp_path):
 
 
 @pytest.mark.parametrize(
-    ("data", "pattern"),
+    ("data", "message"),
     [
         (
             {"operating": {"backlash": 1e-5, "speeed": 3.0}},
-            r"\[operating\]: unknown key\(s\) \['speeed'\]",
+            "config [operating]: unknown key(s) ['speeed']; allowed keys are ['backlash', "
+            "'bearing_damping_ratio', 'error_amplitude', 'error_phase', 'input_torque', "
+            "'mean_error', 'mesh_damping_ratio', 'speed']",
         ),
         (
             {"operating": {"backlash": "1e-5"}},
-            r"\[operating\]\.backlash = '1e-5' has the wrong type",
+            "config [operating].backlash = '1e-5' has the wrong type (str); expected a number",
         ),
         (
             {"pair": {"pinion": {"teeth": 21.5}}},
-            r"\[pair\.pinion\]\.teeth = 21\.5 has the wrong type",
+            "config [pair.pinion].teeth = 21.5 has the wrong type (float); expected a whole number",
         ),
-        ({"mesh": {"slices": True}}, r"\[mesh\]\.slices = True has the wrong type"),
-        ({"bogus": {}}, r"unknown section\(s\) \['bogus'\]"),
-        ({"pair": {"wheel": {}}}, r"\[pair\]: unknown key\(s\) \['wheel'\]"),
-        ({"crack": {"angle": 0.3}}, r"missing 1 required positional argument: 'depth'|depth"),
-        ({"crack": {"depth": 0.009}}, r"crack tip would pass the tooth centre line"),
+        (
+            {"pair": {"gear": {"hand": "up"}}},
+            "config [pair.gear].hand = 'up' has the wrong type (str); expected one of "
+            "('right', 'left')",
+        ),
+        (
+            {"mesh": {"slices": True}},
+            "config [mesh].slices = True has the wrong type (bool); expected a whole number",
+        ),
+        (
+            {"mesh": {"crack_weakens_root_segment": 1}},
+            "config [mesh].crack_weakens_root_segment = 1 has the wrong type (int); expected true "
+            "or false",
+        ),
+        (
+            {"bogus": {}},
+            "config: unknown section(s) ['bogus']; allowed are ['crack', 'integration', 'mesh', "
+            "'operating', 'pair']",
+        ),
+        (
+            {"pair": {"wheel": {}}},
+            "config [pair]: unknown key(s) ['wheel']; allowed are ['gear', 'pinion']",
+        ),
+        ({"crack": {"angle": 0.3}}, "config [crack]: missing required key(s) ['depth']"),
+        (
+            {"crack": {"depth": 0.009}},
+            "Crack.depth = 0.009 m is out of range for the pinion at crack angle 20°: the crack "
+            "tip would pass the tooth centre line; allowed [0, 0.00456118) m at that angle",
+        ),
     ],
 )
-def test_bad_configs_are_errors(data, pattern):
-    with pytest.raises((ValueError, TypeError), match=pattern):
+def test_bad_configs_are_errors(data, message):
+    with pytest.raises(ValueError) as info:
         scenario_from_dict(data)
+    assert str(info.value) == message
 
 
 def test_bad_files(tmp_path):
@@ -74,3 +101,18 @@ def test_bad_files(tmp_path):
     j = tmp_path / "x.json"
     j.write_text(json.dumps({"operating": {"backlash": 2e-5}}))
     assert load_config(j).operating.backlash == 2e-5
+
+
+def test_cli_reports_a_crack_without_depth_in_one_line(tmp_path, capsys):
+    from gearfault.cli import main
+
+    path = tmp_path / "c.toml"
+    path.write_text("[crack]\nangle = 0.3\n")
+    out = tmp_path / "out.toml"
+    assert main(["config", "--config", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert err.splitlines() == [
+        "gearfault: error: config [crack]: missing required key(s) ['depth']"
+    ]
+    assert not out.exists()

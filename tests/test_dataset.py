@@ -456,13 +456,33 @@ def test_cli_generate_info_and_plan(
 
 
 def test_cli_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    def one_line_error(argv: list[str]) -> str:
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert "Traceback" not in err
+        lines = err.splitlines()
+        assert len(lines) == 1 and lines[0].startswith("gearfault: error: ")
+        return lines[0].removeprefix("gearfault: error: ")
+
     bad = tmp_path / "bad.toml"
     bad.write_text('seed = 1\n[design]\nmethod = "grid"\n[design.operating]\nbacklash = "x"\n')
-    assert main(["dataset", "generate", "--recipe", str(bad), "--out", str(tmp_path / "o")]) == 2
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "backlash" in err
-    assert main(["dataset", "info", str(tmp_path)]) == 2
-    assert "manifest.json is missing" in capsys.readouterr().err
+    out = tmp_path / "o"
+    assert one_line_error(["dataset", "generate", "--recipe", str(bad), "--out", str(out)]) == (
+        "bad.toml: recipe [design.operating].backlash = 'x' has the wrong type (str); expected a "
+        "number, a list of levels or a table {min, max, scale, count}"
+    )
+    good = tiny_recipe_file(tmp_path)
+    generate = ["dataset", "generate", "--recipe", str(good), "--out", str(out)]
+    assert one_line_error([*generate, "--workers", "0"]) == (
+        "--workers 0 is out of range; allowed whole numbers >= 1"
+    )
+    assert one_line_error([*generate, "--backend", "sequential", "--scheduler", "tcp://x:1"]) == (
+        "--scheduler 'tcp://x:1' needs --backend dask, got --backend sequential"
+    )
+    assert not out.exists()  # refused before anything was written
+    assert one_line_error(["dataset", "info", str(tmp_path)]) == (
+        f"{str(tmp_path)!r} is not a dataset: manifest.json is missing"
+    )
 
 
 def test_recipe_of_the_manifest_rebuilds_the_plan(tiny: tuple[Path, D.Dataset]) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -49,40 +50,175 @@ def recipe(**changes: Any) -> Any:
 # ---------------------------------------------------------------------------------------------
 # strictness
 # ---------------------------------------------------------------------------------------------
+def _lit(*parts: str) -> str:
+    """A pattern matching the literal ``parts`` in order (anything between them)."""
+    return ".*".join(re.escape(p) for p in parts)
+
+
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        ({"colour": "red"}, "unknown key.*colour"),
-        ({"design__pionts": 4}, "unknown key.*pionts"),
-        ({"design__operating__sped": 1.0}, "unknown key.*sped"),
-        ({"design__operating__backlash": "1e-5"}, r"backlash.*wrong type"),
-        ({"design__operating__backlash": {"min": 0.0}}, "min and max"),
-        ({"design__operating__backlash": {"min": 2e-5, "max": 1e-5}}, "must not exceed"),
-        ({"design__operating__speed": {"min": 0.0, "max": 1.0, "scale": "log"}}, "log"),
-        ({"design__operating__mesh_damping_ratio": 1.5}, "mesh_damping_ratio"),
-        ({"design__points": 48}, "power of 2"),
-        ({"design__points": 4.0}, r"points.*wrong type"),
-        ({"design__method": "random"}, "method"),
-        ({"design__crack__depth": 0.0}, "depth > 0"),
-        ({"design__crack__depth": 9e-3}, "depth"),
-        ({"design__crack__angle": "20deg"}, r"angle.*wrong type"),
-        ({"sensor": {"quantity": "jerk"}}, "quantity"),
-        ({"sensor": {"samples_per_mesh_period": 48}}, "divide"),
-        ({"sensor": {"snr_db": "loud"}}, "snr_db"),
-        ({"sensor": {"noisy": True}}, "unknown key.*noisy"),
-        ({"record": {"spectrum_max_mesh_harmonic": 3.0}}, "4 f_m"),
-        ({"record": {"spectrum_revolutions": 500}}, "spectrum_revolutions"),
-        ({"record": {"features": 1}}, r"features.*wrong type"),
-        ({"labels": {"fault_floor": -1.0}}, "fault_floor"),
-        ({"labels": {"floor": 1.0}}, "unknown key.*floor"),
-        ({"sections": {"coordinates": ["y1"]}}, "exactly two"),
-        ({"sections": {"coordinates": ["y1", "w"]}}, "coordinates"),
-        ({"integration": {"steps_per_mesh_period": "many"}}, "steps_per_mesh_period"),
-        ({"mesh": {"slice": 3}}, "unknown key"),
-        ({"analysis": {"lyapunov": "sometimes"}}, "lyapunov"),
-        ({"analysis": {"lyapunov": False, "zero_one": False}}, "0–1 test"),
-        ({"seed": -1}, "seed"),
-        ({"seed": None}, "needs seed"),
+        (
+            {"colour": "red"},
+            _lit("recipe [top level]: unknown key(s) ['colour']; allowed keys are [", "'seed'"),
+        ),
+        (
+            {"design__pionts": 4},
+            _lit("recipe [design]: unknown key(s) ['pionts']; allowed keys are [", "'points'"),
+        ),
+        (
+            {"design__operating__sped": 1.0},
+            _lit("[design.operating]: unknown key(s) ['sped']; allowed keys are [", "'speed'"),
+        ),
+        (
+            {"design__operating__backlash": "1e-5"},
+            _lit(
+                "recipe [design.operating].backlash = '1e-5' has the wrong type (str); expected "
+                "a number, a list of levels or a table {min, max, scale, count}"
+            ),
+        ),
+        (
+            {"design__operating__backlash": {"min": 0.0}},
+            _lit("[design.operating].backlash: a range needs both min and max (missing max)"),
+        ),
+        (
+            {"design__operating__backlash": {"min": 2e-5, "max": 1e-5}},
+            _lit("[design.operating].backlash: min = 2e-05 must not exceed max = 1e-05"),
+        ),
+        (
+            {"design__operating__speed": {"min": 0.0, "max": 1.0, "scale": "log"}},
+            _lit("[design.operating].speed: scale = 'log' needs min > 0, got 0"),
+        ),
+        (
+            {"design__operating__mesh_damping_ratio": 1.5},
+            _lit(
+                "[design.operating].mesh_damping_ratio: Operating.mesh_damping_ratio = 1.5 is out "
+                "of range; allowed [0, 1)"
+            ),
+        ),
+        (
+            {"design__points": 48},
+            _lit(
+                "recipe [design].points = 48 must be a power of 2 for method = 'sobol'",
+                "use method = 'lhs' for other counts",
+            ),
+        ),
+        (
+            {"design__points": 4.0},
+            _lit(
+                "recipe [design].points = 4.0 has the wrong type (float); expected a whole number"
+            ),
+        ),
+        (
+            {"design__method": "random"},
+            _lit(
+                "recipe [design].method = 'random' is not allowed; choose one of "
+                "('grid', 'sobol', 'lhs')"
+            ),
+        ),
+        (
+            {"design__crack__depth": 0.0},
+            _lit("recipe [design.crack].depth = 0 m is out of range; cracked runs need depth > 0"),
+        ),
+        (
+            {"design__crack__depth": 9e-3},
+            _lit(
+                "recipe [design.crack].depth: Crack.depth = 0.009 m is out of range",
+                "allowed [0, 0.00456118) m at that angle",
+            ),
+        ),
+        (
+            {"design__crack__angle": "20deg"},
+            _lit(
+                "recipe [design.crack].angle = '20deg' has the wrong type (str); expected a number"
+            ),
+        ),
+        (
+            {"sensor": {"quantity": "jerk"}},
+            _lit(
+                "recipe [sensor].quantity = 'jerk' is not allowed; choose one of "
+                "('displacement', 'velocity', 'acceleration')"
+            ),
+        ),
+        (
+            {"sensor": {"samples_per_mesh_period": 48}},
+            _lit(
+                "recipe [sensor].samples_per_mesh_period = 48 must be ≥ 2 and divide "
+                "[integration].steps_per_mesh_period = 128"
+            ),
+        ),
+        (
+            {"sensor": {"snr_db": "loud"}},
+            _lit("recipe [sensor].snr_db = 'loud' has the wrong type (str); expected a number"),
+        ),
+        (
+            {"sensor": {"noisy": True}},
+            _lit("recipe [sensor]: unknown key(s) ['noisy']; allowed keys are [", "'snr_db'"),
+        ),
+        (
+            {"record": {"spectrum_max_mesh_harmonic": 3.0}},
+            _lit(
+                "recipe [record].spectrum_max_mesh_harmonic = 3 is out of range; allowed "
+                "[4, Nyquist] (the spectrum must reach 4 f_m)"
+            ),
+        ),
+        (
+            {"record": {"spectrum_revolutions": 500}},
+            _lit(
+                "recipe [record].spectrum_revolutions = 500 is out of range; allowed [1, 50] "
+                "([integration].record_revolutions)"
+            ),
+        ),
+        (
+            {"record": {"features": 1}},
+            _lit("recipe [record].features = 1 has the wrong type (int); expected true or false"),
+        ),
+        (
+            {"labels": {"fault_floor": -1.0}},
+            _lit("recipe [labels]: fault_floor = -1.0 is out of range; allowed (0, 1]"),
+        ),
+        (
+            {"labels": {"floor": 1.0}},
+            _lit("recipe [labels]: unknown key(s) ['floor']; allowed keys are [", "'fault_floor'"),
+        ),
+        (
+            {"sections": {"coordinates": ["y1"]}},
+            _lit("recipe [sections].coordinates = ['y1'] must list exactly two state names"),
+        ),
+        (
+            {"sections": {"coordinates": ["y1", "w"]}},
+            _lit(
+                "recipe [sections].coordinates[1] = 'w' is not allowed; choose one of "
+                "('y1', 'z1', 'y2', 'z2', 'x', 'v_y1', 'v_z1', 'v_y2', 'v_z2', 'v_x')"
+            ),
+        ),
+        (
+            {"integration": {"steps_per_mesh_period": "many"}},
+            _lit(
+                "config [integration].steps_per_mesh_period = 'many' has the wrong type (str); "
+                "expected a whole number"
+            ),
+        ),
+        (
+            {"mesh": {"slice": 3}},
+            _lit("config [mesh]: unknown key(s) ['slice']; allowed keys are [", "'slices'"),
+        ),
+        (
+            {"analysis": {"lyapunov": "sometimes"}},
+            _lit(
+                "recipe [analysis].lyapunov = 'sometimes' is not allowed; choose true, false or "
+                "'auto'"
+            ),
+        ),
+        (
+            {"analysis": {"lyapunov": False, "zero_one": False}},
+            _lit(
+                "recipe [analysis].lyapunov = false leaves the 0–1 test to decide chaos; it needs "
+                "zero_one = true or 'auto'"
+            ),
+        ),
+        ({"seed": -1}, _lit("recipe seed = -1 is out of range; allowed [0, 9223372036854775807]")),
+        ({"seed": None}, _lit("recipe: the recipe needs seed")),
     ],
 )
 def test_bad_recipes_are_refused_naming_the_key(change: dict[str, Any], message: str) -> None:

@@ -263,8 +263,14 @@ def test_recording_noise_has_the_stated_snr(tmp_path: Path) -> None:
 def test_settings_refuse_bad_sizes() -> None:
     with pytest.raises(ValueError, match="train_points = 6; a Sobol' design needs a power of 2"):
         DemoSettings(train_points=6)
-    with pytest.raises(ValueError, match="workers = 0"):
+    with pytest.raises(
+        ValueError, match=re.escape("DemoSettings.workers = 0; allowed whole numbers >= 1")
+    ):
         DemoSettings(workers=0)
+    with pytest.raises(
+        ValueError, match=re.escape("DemoSettings.workers = -2; allowed whole numbers >= 1")
+    ):
+        DemoSettings(workers=-2)
     with pytest.raises(ValueError, match="recording_revolutions = 20; allowed >= 5 windows of 5"):
         DemoSettings(recording_revolutions=20)  # the references' windows are training points
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import pickle
+import re
 
 import numpy as np
 import pytest
@@ -534,20 +535,63 @@ def test_reference_section_label_needs_more_fault_windows_than_chance():
 # ---------------------------------------------------------------------------------------------
 def test_bad_input_is_refused_with_clear_messages():
     X, g = healthy_training()
-    with pytest.raises(ValueError, match="not consecutive"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "the rows of section 0 are not consecutive in X (it appears in 2 separate blocks); "
+            "sort the rows by section"
+        ),
+    ):
         DBSCANDiagnoser().fit(X, None, np.r_[g[1:], g[:1]])
-    with pytest.raises(ValueError, match="not labels"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            f"y holds {X.shape[0]} value(s) that are not labels, e.g. ['broken']; allowed "
+            "('periodic', 'fault', 'chaotic')"
+        ),
+    ):
         DBSCANDiagnoser().fit(X, np.full(X.shape[0], "broken"), g)
-    with pytest.raises(ValueError, match="n_samples = 3"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "section 0 has 3 samples (n_samples = 3); at least 5 points per section are needed"
+        ),
+    ):
         DBSCANDiagnoser().fit(X[:3])
-    with pytest.raises(ValueError, match=r"NaN|infinity"):
+    with pytest.raises(ValueError, match=r"^Input X contains NaN"):  # scikit-learn's check
         DBSCANDiagnoser().fit(np.where(np.arange(X.size).reshape(X.shape) == 5, np.nan, X))
-    with pytest.raises(ValueError, match="min_samples = 1 is out of range"):
-        DBSCANDiagnoser(min_samples=1).fit(X, None, g)
-    with pytest.raises(ValueError, match="phase-plane"):
+    for value in (1, 20000):
+        with pytest.raises(
+            ValueError,
+            match=re.escape(f"min_samples = {value} is out of range; allowed [2, 10000]"),
+        ):
+            DBSCANDiagnoser(min_samples=value).fit(X, None, g)
+    with pytest.raises(ValueError, match=re.escape("min_samples = 2.5 must be a whole number")):
+        DBSCANDiagnoser(min_samples=2.5).fit(X, None, g)  # type: ignore[arg-type]
+    with pytest.raises(
+        ValueError, match=re.escape("eps = -1.0 is out of range; allowed (0, 1e+12]")
+    ):
+        DBSCANDiagnoser(eps=-1.0).fit(X, None, g)
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "scaling = 'zz' is not allowed; choose one of ('auto', 'phase-plane', "
+            "'section-robust', 'global-robust', 'none')"
+        ),
+    ):
+        DBSCANDiagnoser(scaling="zz").fit(X, None, g)  # type: ignore[arg-type]
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "scaling = 'phase-plane' needs 2 coordinates (position, velocity), X has 4"
+        ),
+    ):
         DBSCANDiagnoser(scaling="phase-plane").fit(np.hstack([X, X]), None, g)
     est = DBSCANDiagnoser(strobes_per_revolution=Z).fit(X, None, g)
-    with pytest.raises(ValueError, match="features"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape("X has 4 features, but DBSCANDiagnoser is expecting 2 features as input"),
+    ):
         est.predict(np.hstack([X, X]))
 
 

@@ -9,6 +9,7 @@ after the regular components are removed).
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -199,13 +200,33 @@ def test_condition_indicators_keys_and_line_names() -> None:
 
 
 def test_indicator_errors() -> None:
-    with pytest.raises(ValueError, match="mesh order 21"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "mesh order 21 (harmonic 1 × 21 teeth) plus its first sideband needs more than 40 "
+            "samples per revolution (order Nyquist 20)"
+        ),
+    ):
         ci.fm0(np.sin(np.arange(40.0)), Z)  # 40 samples: order Nyquist 20 < 21
-    with pytest.raises(ValueError, match="outside the resolved orders"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "line n·z + m·Δ = 64·21 + (1)·1 = order 1345 is outside the resolved orders 1…1344; "
+            "lower harmonics or sidebands"
+        ),
+    ):
         sb.sideband_amplitudes(am_signal(1, 0.2), Z, harmonics=(64,), sidebands=1)
-    with pytest.raises(ValueError, match="constant"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape("signal is constant (every sample = 1); a vibration channel must vary"),
+    ):
         ci.kurtosis(np.ones(100))
-    with pytest.raises(ValueError, match="non-finite"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape("signal has 1 non-finite sample(s) (NaN), first at sample 1; remove"),
+    ):
         ci.rms(np.array([1.0, np.nan, 2.0]))
-    with pytest.raises(ValueError, match="previous_variances"):
+    with pytest.raises(
+        ValueError, match=re.escape("previous_variances must be finite and ≥ 0, got [-1.0]")
+    ):
         ci.na4(np.sin(THETA), previous_variances=[-1.0])

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -78,11 +80,27 @@ def test_tsa_order_spectrum_bins_are_orders() -> None:
 
 
 def test_spectrum_errors() -> None:
-    with pytest.raises(ValueError, match="window = 'kaiser' is not allowed"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "window = 'kaiser' is not allowed; choose one of ('boxcar', 'hann', 'hamming', "
+            "'blackmanharris', 'flattop')"
+        ),
+    ):
         amplitude_spectrum(np.arange(10.0), 100.0, window="kaiser")
-    with pytest.raises(ValueError, match="fs = 0 Hz is out of range"):
+    with pytest.raises(
+        ValueError, match=re.escape("fs = 0 Hz is out of range; allowed (0, 1e+09] Hz")
+    ):
         welch_psd(np.arange(10.0), 0.0)
-    with pytest.raises(ValueError, match="segment_length"):
+    with pytest.raises(
+        ValueError, match=re.escape("segment_length = 100 is out of range; allowed [8, 10]")
+    ):
         welch_psd(np.arange(10.0), 10.0, segment_length=100)
-    with pytest.raises(ValueError, match="fewer than 3 revolutions"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "signal has 100 samples, fewer than 3 revolutions of 40 samples from sample 0 "
+            "(120 needed)"
+        ),
+    ):
         marks_from_speed(100, 1000.0, 25.0)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -164,11 +165,29 @@ def test_estimate_period_mesh_dominated_needs_min_period() -> None:
 
 def test_estimate_period_errors() -> None:
     rng = np.random.default_rng(2)
-    with pytest.raises(ValueError, match="no repetition found"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "no repetition found: the autocorrelation peaks at 0.0283 (< 0.05) for lags in "
+            "[4, 6666.67] samples; give the speed or a tachometer channel"
+        ),
+    ):
         estimate_period(rng.standard_normal(20_000))
-    with pytest.raises(ValueError, match="max_period"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "max_period = 900 samples leaves fewer than 3 periods in 1000 samples; allowed up to "
+            "333.333"
+        ),
+    ):
         estimate_period(rng.standard_normal(1000), max_period=900)
-    with pytest.raises(ValueError, match="constant"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "signal is constant (every sample = 2); a vibration channel must vary (disconnected "
+            "sensor?)"
+        ),
+    ):
         estimate_period(np.full(1000, 2.0))
 
 

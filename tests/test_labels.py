@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -25,21 +26,22 @@ T = LabelThresholds()
 # thresholds
 # ---------------------------------------------------------------------------------------------
 @pytest.mark.parametrize(
-    ("field", "value"),
+    ("field", "value", "allowed"),
     [
-        ("chaos_evidence", "maybe"),
-        ("lyapunov_threshold", -0.1),
-        ("k01_threshold", 0.0),
-        ("k01_threshold", 1.5),
-        ("fault_floor", 0.0),
-        ("spread_factor", 0.5),
-        ("spread_quantile", 0.0),
-        ("run_fault_fraction", 1.2),
-        ("fault_floor", math.nan),
+        ("chaos_evidence", "maybe", "is not allowed; choose one of ('lyapunov', 'zero-one', "
+         "'either', 'both')"),
+        ("lyapunov_threshold", -0.1, "is out of range; allowed [0, 10]"),
+        ("k01_threshold", 0.0, "is out of range; allowed (0, 1]"),
+        ("k01_threshold", 1.5, "is out of range; allowed (0, 1]"),
+        ("fault_floor", 0.0, "is out of range; allowed (0, 1]"),
+        ("spread_factor", 0.5, "is out of range; allowed [1, 1000]"),
+        ("spread_quantile", 0.0, "is out of range; allowed (0, 1]"),
+        ("run_fault_fraction", 1.2, "is out of range; allowed (0, 1]"),
+        ("fault_floor", math.nan, "is out of range; allowed (0, 1]"),
     ],
-)
-def test_thresholds_refuse_bad_values_naming_them(field: str, value: object) -> None:
-    with pytest.raises(ValueError, match=field):
+)  # fmt: skip
+def test_thresholds_refuse_bad_values_naming_them(field: str, value: object, allowed: str) -> None:
+    with pytest.raises(ValueError, match=re.escape(f"{field} = {value!r} {allowed}")):
         LabelThresholds(**{field: value})  # type: ignore[arg-type]
 
 
@@ -120,9 +122,15 @@ def test_spread_of_an_evenly_sampled_circle() -> None:
 
 
 def test_normalise_refuses_bad_scale_and_shapes() -> None:
-    with pytest.raises(ValueError, match="scale"):
+    with pytest.raises(
+        ValueError, match=re.escape("scale = [1.0, 0.0] must be positive and finite per coordinate")
+    ):
         normalise(np.zeros((3, 2)), [1.0, 0.0])
-    with pytest.raises(ValueError, match="shape"):
+    with pytest.raises(ValueError, match=re.escape("scale = [1.0, nan] must be positive")):
+        normalise(np.zeros((3, 2)), [1.0, math.nan])
+    with pytest.raises(
+        ValueError, match=re.escape("points must have shape (n, 2) to match scale, got (3, 3)")
+    ):
         normalise(np.zeros((3, 3)), [1.0, 1.0])
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -102,22 +103,39 @@ def test_exact_fixed_point_and_frozen_coordinate() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        (dict(rel_tol=0.0), "rel_tol"),
-        (dict(max_period=0), "max_period"),
-        (dict(scale=[1.0, -1.0]), "scale"),
-        (dict(min_repeats=1), "min_repeats"),
+        (dict(rel_tol=0.0), "rel_tol = 0 is out of range; allowed (0, inf)"),
+        (dict(max_period=0), "max_period = 0 is out of range; allowed [1, inf)"),
+        (dict(scale=[1.0, -1.0]), "scale must be finite and >= 0 per coordinate, got [1.0, -1.0]"),
+        (dict(min_repeats=1), "min_repeats = 1 is out of range; allowed [2, inf)"),
     ],
 )
 def test_bad_period_arguments(kwargs: dict[str, object], message: str) -> None:
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises(ValueError, match=re.escape(message)):
         detect_period(np.zeros((20, 2)), **kwargs)  # type: ignore[arg-type]
 
 
 def test_bad_samples() -> None:
-    with pytest.raises(ValueError, match="samples"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "samples must be an (n_strobes >= 2, n_coordinates >= 1) array, got shape (1, 2)"
+        ),
+    ):
         detect_period(np.zeros((1, 2)))
-    with pytest.raises(ValueError, match="finite"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "samples must be finite; 1 value(s) are not, the first samples[1, 0] = inf"
+        ),
+    ):
         detect_period(np.array([0.0, np.inf, 1.0]))
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "samples must be finite; 2 value(s) are not, the first samples[2, 1] = nan"
+        ),
+    ):
+        detect_period(np.array([[0.0, 1.0], [1.0, 2.0], [2.0, np.nan], [-np.inf, 0.0]]))
 
 
 # --- forced Duffing: period doubling and chaos (Holmes' two-well oscillator) ---------------
@@ -292,21 +310,26 @@ def test_as_dict_row() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        (dict(k_threshold=1.0), "k_threshold"),
-        (dict(lyapunov_threshold=-1.0), "lyapunov_threshold"),
-        (dict(n_sigma=-1.0), "n_sigma"),
-        (dict(strobe_period=0.0), "strobe_period"),
-        (dict(observable=5), "observable"),
+        (dict(k_threshold=1.0), "k_threshold = 1 is out of range; allowed (0, 1)"),
+        (
+            dict(lyapunov_threshold=-1.0),
+            "lyapunov_threshold = -1 is out of range; allowed [0, inf)",
+        ),
+        (dict(n_sigma=-1.0), "n_sigma = -1 is out of range; allowed [0, inf)"),
+        (dict(strobe_period=0.0), "strobe_period = 0 is out of range; allowed (0, inf)"),
+        (dict(observable=5), "observable = 5 is out of range; allowed [0, 1]"),
     ],
 )
 def test_bad_classification_arguments(kwargs: dict[str, object], message: str) -> None:
     x = np.random.default_rng(0).random((200, 2))
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises(ValueError, match=re.escape(message)):
         classify_motion(x, **kwargs)  # type: ignore[arg-type]
 
 
 def test_bad_coordinates_for_flow() -> None:
-    with pytest.raises(ValueError, match="coordinates"):
+    with pytest.raises(
+        ValueError, match=re.escape("coordinates = [3] must be non-empty indices in [0, 2]")
+    ):
         classify_flow(
             rs.lorenz,
             [1.0, 1.0, 1.0],

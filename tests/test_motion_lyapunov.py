@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -175,16 +176,38 @@ def test_superstable_cycle_gives_minus_infinity() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        (dict(dt=0.0, duration=1.0), "dt"),
-        (dict(dt=0.01, duration=0.05), "n_blocks"),
-        (dict(dt=0.01, duration=1.0, method="newton"), "method"),
-        (dict(dt=0.01, duration=1.0, method="variational"), "jacobian"),
-        (dict(dt=0.01, duration=1.0, scale=[1.0, -1.0, 1.0]), "scale"),
-        (dict(dt=0.01, duration=1.0, transient=-1.0), "transient"),
+        (dict(dt=0.0, duration=1.0), "dt = 0 is out of range; allowed (0, inf)"),
+        (
+            dict(dt=0.01, duration=0.05),
+            "duration = 0.05 holds 0 renormalisation intervals of 0.1; at least n_blocks = 10 are "
+            "needed",
+        ),
+        (
+            dict(dt=0.01, duration=1.0, method="newton"),
+            "method = 'newton' is not allowed; choose one of ('auto', 'variational', "
+            "'two-trajectory')",
+        ),
+        (
+            dict(dt=0.01, duration=1.0, method="variational"),
+            "method = 'variational' needs a jacobian",
+        ),
+        (
+            dict(dt=0.01, duration=1.0, scale=[1.0, -1.0, 1.0]),
+            "scale must hold 3 finite positive values (one per state coordinate), got "
+            "[1.0, -1.0, 1.0]",
+        ),
+        (
+            dict(dt=0.01, duration=1.0, scale=[1.0, 1.0]),
+            "scale must hold 3 finite positive values (one per state coordinate), got [1.0, 1.0]",
+        ),
+        (
+            dict(dt=0.01, duration=1.0, transient=-1.0),
+            "transient = -1 is out of range; allowed [0, inf)",
+        ),
     ],
 )
 def test_bad_arguments_are_refused(kwargs: dict[str, object], message: str) -> None:
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises(ValueError, match=re.escape(message)):
         lyapunov_flow(rs.lorenz, [1.0, 1.0, 1.0], LORENZ, **kwargs)  # type: ignore[arg-type]
 
 

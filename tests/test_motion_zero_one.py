@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -101,12 +102,22 @@ def test_frequencies_are_seeded_and_in_range() -> None:
 @pytest.mark.parametrize(
     ("series", "kwargs", "message"),
     [
-        (np.zeros(50), {}, "at least 100"),
-        (np.r_[np.zeros(200), np.nan], {}, "finite"),
-        (np.arange(200.0), {"n_cut": 1}, "n_cut"),
-        (np.arange(200.0), {"n_c": 0}, "n_c"),
+        (np.zeros(50), {}, "series has 50 samples; the 0–1 test needs at least 100"),
+        (
+            np.r_[np.zeros(200), np.nan],
+            {},
+            "series must be finite; 1 sample(s) are not, the first series[200] = nan",
+        ),
+        (
+            np.r_[np.zeros(150), -np.inf, np.zeros(9), np.inf],
+            {},
+            "series must be finite; 2 sample(s) are not, the first series[150] = -inf",
+        ),
+        (np.arange(200.0), {"n_cut": 1}, "n_cut = 1 is out of range; allowed [2, 199]"),
+        (np.arange(200.0), {"n_cut": 200}, "n_cut = 200 is out of range; allowed [2, 199]"),
+        (np.arange(200.0), {"n_c": 0}, "n_c = 0 is out of range; allowed [1, inf)"),
     ],
 )
 def test_bad_input_is_refused(series: np.ndarray, kwargs: dict[str, int], message: str) -> None:
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises(ValueError, match=re.escape(message)):
         zero_one_test(series, **kwargs)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import time
 
 import numpy as np
@@ -132,12 +133,21 @@ def test_without_seed_func_gets_the_task_only() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        (dict(backend="spark"), "backend"),
-        (dict(n_workers=0), "n_workers"),
-        (dict(scheduler="tcp://x:1"), "scheduler"),
-        (dict(seed=-1), "seed"),
+        (
+            dict(backend="spark"),
+            "backend = 'spark' is not allowed; choose one of ('loky', 'dask', 'sequential')",
+        ),
+        (dict(n_workers=0), "n_workers = 0 is out of range; allowed whole numbers >= 1"),
+        (
+            dict(scheduler="tcp://x:1"),
+            "scheduler = 'tcp://x:1' is only used with backend='dask', got backend='loky'",
+        ),
+        (
+            dict(seed=-1),
+            "seed must be a non-negative integer or a numpy.random.SeedSequence, got -1",
+        ),
     ],
 )
 def test_bad_arguments(kwargs: dict[str, object], message: str) -> None:
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises(ValueError, match=re.escape(message)):
         run_tasks(abs, [1], progress=False, **kwargs)  # type: ignore[arg-type]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -162,9 +163,14 @@ def test_verdict_rules() -> None:
     assert verdict_from_checks({"a": True, "b": True}) == "reproduced"
     assert verdict_from_checks({"a": True, "b": False}) == "partly"
     assert verdict_from_checks({"a": True, "b": False, "c": False}) == "not reproduced"
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=re.escape("checks must not be empty")):
         verdict_from_checks({})
-    with pytest.raises(ValueError, match="verdict"):
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "verdict = 'maybe' is not one of ('reproduced', 'partly', 'not reproduced')"
+        ),
+    ):
         ClaimResult("C1", "5", "t", "p", "m", {}, "maybe")
 
 

@@ -84,10 +84,16 @@ def test_physical_facts_in_the_quick_scorecard(quick_run: Path) -> None:
         assert imp["mean_spacing_s"] == pytest.approx(0.006, rel=1e-6)
 
 
-def test_bad_worker_count_is_a_one_line_error(capsys: pytest.CaptureFixture[str], tmp_path) -> None:
-    assert main(["reproduce", "--out", str(tmp_path), "--workers", "0"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "--workers" in err[0]
+@pytest.mark.parametrize("workers", ["0", "-3"])
+def test_bad_worker_count_is_a_one_line_error(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, workers: str
+) -> None:
+    out = tmp_path / "out"
+    assert main(["reproduce", "--out", str(out), "--workers", workers]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert err.splitlines() == [f"gearfault: error: --workers = {workers} must be >= 1"]
+    assert not out.exists()  # refused before anything was written
 
 
 @pytest.mark.slow

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import matplotlib
 import numpy as np
@@ -154,15 +155,28 @@ def test_plots_carry_units() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        (dict(coordinates=("q", 0), state_names=NAMES), "not a state name"),
-        (dict(coordinates=(0, 9)), "out of range"),
-        (dict(strobe="tooth"), "strobe"),
-        (dict(teeth=0), "teeth"),
-        (dict(strobe="revolution", teeth=21, revolution_tooth=21), "revolution_tooth"),
-        (dict(state_names=("a", "b")), "state_names"),
-        (dict(period=-1.0), "period"),
+        (
+            dict(coordinates=("q", 0), state_names=NAMES),
+            "coordinate 'q' is not a state name; names are ('y_pinion', 'z_pinion', "
+            "'v_y_pinion', 'v_z_pinion')",
+        ),
+        (dict(coordinates=(0, 9)), "coordinate = 9 is out of range; allowed [0, 3]"),
+        (
+            dict(strobe="tooth"),
+            "strobe = 'tooth' is not allowed; choose 'mesh', 'revolution' or 'custom'",
+        ),
+        (dict(teeth=0), "teeth = 0 is out of range; allowed [1, inf)"),
+        (
+            dict(strobe="revolution", teeth=21, revolution_tooth=21),
+            "revolution_tooth = 21 is out of range; allowed [0, 20]",
+        ),
+        (
+            dict(state_names=("a", "b")),
+            "state_names = ('a', 'b') has 2 names; allowed exactly 4, one per state coordinate",
+        ),
+        (dict(period=-1.0), "period = -1 s is out of range; allowed (0, inf) s"),
     ],
 )
 def test_bad_section_arguments(kwargs: dict[str, object], message: str) -> None:
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises(ValueError, match=re.escape(message)):
         poincare_section(_gear_like_strobes(1), **kwargs)  # type: ignore[arg-type]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -66,10 +67,33 @@ def test_cli_refuses_a_wheel_crack_in_one_line(tmp_path, capsys):
     assert rc == 2 and err.count("\n") == 1 and "mesh_stiffness_over" in err
 
 
-def test_cli_bad_option_value_exits_2(tmp_path, capsys):
-    rc = main(["stiffness", "--slices", "0", "--out", str(tmp_path / "k.csv")])
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (
+            ["--slices", "0"],
+            "--slices 0: MeshOptions.slices = 0 is out of range; allowed [1, 2000]",
+        ),
+        (
+            ["--positions-per-mesh-period", "4"],
+            "--positions-per-mesh-period 4: MeshOptions.positions_per_mesh_period = 4 is out of "
+            "range; allowed [8, 4096]",
+        ),
+        (
+            ["--quadrature-points", "300"],
+            "--quadrature-points 300: MeshOptions.quadrature_points = 300 is out of range; "
+            "allowed [4, 256]",
+        ),
+    ],
+)
+def test_cli_bad_option_value_exits_2(tmp_path, capsys, flags, message):
+    out = tmp_path / "k.csv"
+    rc = main(["stiffness", *flags, "--out", str(out)])
     assert rc == 2
-    assert "MeshOptions.slices" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert err.splitlines() == [f"gearfault: error: {message}"]
+    assert not out.exists()
 
 
 def test_cli_healthy_root_segment_flag_changes_the_crack_only(tmp_path):
@@ -130,12 +154,19 @@ def test_figure5_files(tmp_path):
 
 def test_plot_stiffness_rejects_bad_input(tmp_path):
     table = mesh_stiffness(paper_pair(), None, MeshOptions(slices=5, positions_per_mesh_period=8))
-    with pytest.raises(ValueError, match="x_axis"):
+    with pytest.raises(
+        ValueError, match=re.escape("x_axis = 'radians'; choose 'degrees' or 'mesh_periods'")
+    ):
         plot_stiffness({"a": table}, tmp_path / "a.png", x_axis="radians")  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match="no tables"):
+    with pytest.raises(ValueError, match=re.escape("plot_stiffness: no tables to plot")):
         plot_stiffness({}, tmp_path / "a.png")
-    with pytest.raises(ValueError, match="extension"):
-        plot_stiffness({"a": table}, tmp_path / "noext")
+    noext = tmp_path / "noext"
+    with pytest.raises(
+        ValueError,
+        match=re.escape(f"figure path {str(noext)!r} needs an extension such as .png"),
+    ):
+        plot_stiffness({"a": table}, noext)
+    assert list(tmp_path.iterdir()) == []  # nothing written for any of them
     written = plot_stiffness(
         {"a": table}, tmp_path / "m.png", x_axis="mesh_periods", extra_formats=()
     )

@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pandas as pd
@@ -330,13 +331,88 @@ def test_parameter_names_and_units() -> None:
         resolve_parameter("colour")
 
 
-def test_bad_values_fail_before_anything_runs() -> None:
-    with pytest.raises(ValueError, match="backlash"):
-        bifurcation_sweep("backlash", [1e-5, -1e-5], backend="sequential", progress=False)
-    with pytest.raises(ValueError, match="continuation"):
-        bifurcation_sweep("backlash", [1e-5], continuation="sideways", progress=False)  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match="values"):
-        bifurcation_sweep("backlash", [], progress=False)
+class _Ran(Exception):
+    """Raised by the stand-in runner: the sweep got as far as running its tasks."""
+
+
+def _record_work(monkeypatch: pytest.MonkeyPatch) -> list[str]:
+    """Replace the sweep's stiffness tables and task runner by stand-ins that log each call."""
+    from gearfault.simulator import sweep as sweep_module
+
+    calls: list[str] = []
+
+    def stiffness_for(*args: object, **kwargs: object) -> StiffnessTable:
+        calls.append("stiffness")
+        return CONST
+
+    def execute(*args: object, **kwargs: object) -> None:
+        calls.append("runs")
+        raise _Ran
+
+    monkeypatch.setattr(sweep_module, "stiffness_for", stiffness_for)
+    monkeypatch.setattr(sweep_module, "_execute", execute)
+    return calls
+
+
+@pytest.mark.parametrize(
+    ("args", "kwargs", "message"),
+    [
+        (
+            ("backlash", [1e-5, -1e-5]),
+            {},
+            "Operating.backlash = -1e-05 m is out of range; allowed [0, 0.01] m",
+        ),
+        (
+            ("backlash", [1e-5]),
+            {"continuation": "sideways"},
+            "continuation = 'sideways'; choose one of ('none', 'forward', 'backward', 'both')",
+        ),
+        (
+            ("backlash", []),
+            {},
+            "values must be a non-empty list of finite numbers, got []",
+        ),
+        (
+            ("backlash", [1e-5, math.nan]),
+            {},
+            "values must be a non-empty list of finite numbers, got [1e-05, nan]",
+        ),
+        (
+            ("backlash", [1e-5]),
+            {"crack_depths": (0.0, -1e-3)},
+            "crack_depths must be >= 0 m, got (0.0, -0.001)",
+        ),
+        (
+            ("backlash", [1e-5]),
+            {"lyapunov": "sometimes"},
+            "lyapunov = 'sometimes' is not allowed; choose True, False or 'auto'",
+        ),
+        (
+            ("speed", [1000.0 * RPM, -1000.0 * RPM]),
+            {},
+            "Operating.speed = -104.72 rad/s is out of range; allowed (0, 100000] rad/s",
+        ),
+    ],
+)
+def test_bad_values_fail_before_anything_runs(
+    monkeypatch: pytest.MonkeyPatch,
+    args: tuple[str, list[float]],
+    kwargs: dict[str, object],
+    message: str,
+) -> None:
+    calls = _record_work(monkeypatch)
+    with pytest.raises(ValueError, match=re.escape(message)):
+        bifurcation_sweep(*args, backend="sequential", progress=False, **kwargs)  # type: ignore[arg-type]
+    assert calls == []  # no stiffness table was built and no run started
+
+
+def test_the_stand_ins_see_a_good_sweep_build_its_table_and_run() -> None:
+    # the check above is only meaningful if a valid sweep reaches the stand-ins
+    with pytest.MonkeyPatch.context() as monkeypatch:
+        calls = _record_work(monkeypatch)
+        with pytest.raises(_Ran):
+            bifurcation_sweep("backlash", [1e-5], backend="sequential", progress=False)
+    assert calls == ["stiffness", "runs"]
 
 
 def test_crack_depth_sweep_builds_a_table_per_value() -> None:

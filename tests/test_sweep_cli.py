@@ -62,12 +62,29 @@ def test_sweep_command_takes_degrees_for_angles(tmp_path):
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["--param", "colour", "--from", "0", "--to", "1", "--num", "2"], "not sweepable"),
-        (["--param", "backlash", "--from", "0", "--to=-1e-5", "--num", "2"], "backlash"),
-        (["--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "0"], "--num"),
+        (
+            ["--param", "colour", "--from", "0", "--to", "1", "--num", "2"],
+            "--param: parameter = 'colour' is not sweepable; choose one of ['backlash', "
+            "'bearing_damping_ratio', 'crack_angle', 'crack_depth', 'crack_tooth', "
+            "'error_amplitude', 'error_phase', 'input_torque', 'mean_error', "
+            "'mesh_damping_ratio', 'speed']",
+        ),
+        (
+            # names the swept parameter (--param backlash), not --to
+            ["--param", "backlash", "--from", "0", "--to=-1e-5", "--num", "2"],
+            "Operating.backlash = -1e-05 m is out of range; allowed [0, 0.01] m",
+        ),
+        (
+            ["--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "0"],
+            "--num = 0 is out of range; allowed >= 1",
+        ),
+        (
+            ["--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "2", "--workers", "0"],
+            "--workers = 0 is out of range; allowed >= 1",
+        ),
         (
             [*"--param backlash --from 0 --to 1e-5 --num 2 --scheduler tcp://x:1".split()],
-            "--backend dask",
+            "--scheduler 'tcp://x:1' needs --backend dask, got --backend sequential",
         ),
     ],
 )
@@ -75,7 +92,9 @@ def test_sweep_command_bad_input_is_one_line_exit_2(tmp_path, capsys, argv, mess
     code = main(["sweep", *argv, "--out", str(tmp_path / "o"), "--backend", "sequential"])
     assert code == 2
     err = capsys.readouterr().err
-    assert message in err and err.count("\n") == 1
+    assert "Traceback" not in err
+    assert err.splitlines() == [f"gearfault: error: {message}"]
+    assert not (tmp_path / "o" / "sweep.npz").exists()
 
 
 def test_waterfall_command_reports_the_critical_speed(tmp_path, capsys):

@@ -86,7 +86,9 @@ def run(args: argparse.Namespace) -> int:
         print(D.dataset_summary(ds))
         return 0
     if args.scheduler and args.backend != "dask":
-        raise ValueError("--scheduler needs --backend dask")
+        raise ValueError(
+            f"--scheduler {args.scheduler!r} needs --backend dask, got --backend {args.backend}"
+        )
     recipe = load_recipe(args.recipe)
     try:
         report = D.generate_dataset(

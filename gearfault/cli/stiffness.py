@@ -47,7 +47,10 @@ def run(args: argparse.Namespace) -> int:
     for name in ("slices", "positions_per_mesh_period", "quadrature_points"):
         value = getattr(args, name, None)
         if value is not None:
-            options = dataclasses.replace(options, **{name: value})
+            try:
+                options = dataclasses.replace(options, **{name: value})
+            except ValueError as exc:
+                raise ValueError(f"--{name.replace('_', '-')} {value}: {exc}") from exc
     if args.healthy_root_segment:
         options = dataclasses.replace(options, crack_weakens_root_segment=False)
     table = mesh_stiffness(scenario.pair, scenario.crack, options)

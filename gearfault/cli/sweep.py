@@ -97,7 +97,9 @@ def check_workers(args: argparse.Namespace) -> None:
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers = {args.workers} is out of range; allowed >= 1")
     if args.scheduler and args.backend != "dask":
-        raise ValueError("--scheduler needs --backend dask")
+        raise ValueError(
+            f"--scheduler {args.scheduler!r} needs --backend dask, got --backend {args.backend}"
+        )
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -164,7 +166,10 @@ def run(args: argparse.Namespace) -> int:
     from gearfault.fileio import atomic_path
     from gearfault.simulator.sweep import bifurcation_sweep, canonical_parameter, parameter_unit
 
-    name = canonical_parameter(args.param)
+    try:
+        name = canonical_parameter(args.param)
+    except ValueError as exc:
+        raise ValueError(f"--param: {exc}") from exc
     if args.num < 1:
         raise ValueError(f"--num = {args.num} is out of range; allowed >= 1")
     check_workers(args)

@@ -10,6 +10,7 @@ recording.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -68,6 +69,11 @@ class Sections:
         return out
 
 
+def _plain(value: Any) -> Any:
+    """A numpy scalar as its Python value (``0``, not ``np.int64(0)``, in messages)."""
+    return value.item() if isinstance(value, np.generic) else value
+
+
 def split_sections(n_rows: int, groups: ArrayLike | None, *, min_rows: int = 1) -> Sections:
     """The sections of ``n_rows`` rows given per-row section ids.
 
@@ -105,7 +111,7 @@ def split_sections(n_rows: int, groups: ArrayLike | None, *, min_rows: int = 1) 
         ids = g[starts]
         uniq, counts = np.unique(ids, return_counts=True)
         if np.any(counts > 1):
-            bad = uniq[counts > 1][0]
+            bad = _plain(uniq[counts > 1][0])
             raise ValueError(
                 f"the rows of section {bad!r} are not consecutive in X (it appears in "
                 f"{int(counts[counts > 1][0])} separate blocks); sort the rows by section, "
@@ -116,7 +122,7 @@ def split_sections(n_rows: int, groups: ArrayLike | None, *, min_rows: int = 1) 
         i = int(np.argmin(sizes))
         n = int(sizes[i])
         raise ValueError(
-            f"section {ids[i]!r} has {n} sample{'s' if n != 1 else ''} (n_samples = {n}); "
+            f"section {_plain(ids[i])!r} has {n} sample{'s' if n != 1 else ''} (n_samples = {n}); "
             f"at least {min_rows} points per section are needed"
         )
     return Sections(ids=ids, starts=starts, stops=stops)

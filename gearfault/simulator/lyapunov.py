@@ -329,7 +329,8 @@ def _scale_vector(scale: Sequence[float] | np.ndarray | None, n: int) -> np.ndar
     arr = np.ascontiguousarray(np.array(scale, dtype=np.float64).reshape(-1))
     if arr.size != n or not np.all(np.isfinite(arr)) or np.any(arr <= 0.0):
         raise ValueError(
-            f"scale must hold {n} finite positive values (one per state coordinate), got {arr!r}"
+            f"scale must hold {n} finite positive values (one per state coordinate), got "
+            f"{arr.tolist()}"
         )
     return arr
 

@@ -111,7 +111,12 @@ def _as_samples(samples: Any) -> np.ndarray:
             f"{np.shape(samples)}"
         )
     if not np.all(np.isfinite(arr)):
-        raise ValueError("samples must be finite")
+        bad = np.argwhere(~np.isfinite(arr))
+        i, j = (int(k) for k in bad[0])
+        raise ValueError(
+            f"samples must be finite; {len(bad)} value(s) are not, the first samples[{i}, {j}] = "
+            f"{float(arr[i, j])!r}"
+        )
     return arr
 
 
@@ -131,7 +136,7 @@ def _coordinate_scale(samples: np.ndarray, scale: Any) -> np.ndarray:
     else:
         size = np.broadcast_to(np.asarray(scale, dtype=np.float64), (d,)).copy()
         if not np.all(np.isfinite(size)) or np.any(size < 0.0):
-            raise ValueError(f"scale must be finite and >= 0 per coordinate, got {size!r}")
+            raise ValueError(f"scale must be finite and >= 0 per coordinate, got {size.tolist()}")
         frozen = size <= 0.0
     size[frozen] = np.inf
     return size

@@ -186,7 +186,8 @@ def poincare_section(
         )
     if state_names is not None and len(state_names) != states.shape[1]:
         raise ValueError(
-            f"state_names has {len(state_names)} names for {states.shape[1]} state coordinates"
+            f"state_names = {tuple(state_names)!r} has {len(state_names)} names; allowed exactly "
+            f"{states.shape[1]}, one per state coordinate"
         )
     i = _resolve(coordinates[0], state_names, states.shape[1])
     j = _resolve(coordinates[1], state_names, states.shape[1])

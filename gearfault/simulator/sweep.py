@@ -812,6 +812,9 @@ def bifurcation_sweep(
     vals = _as_values(values, "values")
     if continuation not in CONTINUATIONS:
         raise ValueError(f"continuation = {continuation!r}; choose one of {CONTINUATIONS}")
+    for flag_name, flag in (("lyapunov", lyapunov), ("zero_one", zero_one)):
+        if flag not in (True, False, "auto"):
+            raise ValueError(f"{flag_name} = {flag!r} is not allowed; choose True, False or 'auto'")
     if name == "crack_depth":
         depths: tuple[float, ...] = (math.nan,)
     else:
@@ -833,9 +836,6 @@ def bifurcation_sweep(
     tables = (
         [None] if name == "crack_depth" else _tables_for(scenario, depths, owner, stiffness_tables)
     )
-    for flag_name, flag in (("lyapunov", lyapunov), ("zero_one", zero_one)):
-        if flag not in (True, False, "auto"):
-            raise ValueError(f"{flag_name} = {flag!r} is not allowed; choose True, False or 'auto'")
     analysis_kwargs = {"lyapunov": lyapunov, "zero_one": zero_one}
     branches = {
         "none": ("independent",),

@@ -141,7 +141,11 @@ def zero_one_test(
     if phi.size < 100:
         raise ValueError(f"series has {phi.size} samples; the 0–1 test needs at least 100")
     if not np.all(np.isfinite(phi)):
-        raise ValueError("series must be finite")
+        bad = np.flatnonzero(~np.isfinite(phi))
+        raise ValueError(
+            f"series must be finite; {bad.size} sample(s) are not, the first series[{bad[0]}] = "
+            f"{float(phi[bad[0]])!r}"
+        )
     n_c = positive_int("n_c", n_c)
     n = phi.size
     cut = n // 10 if n_cut is None else positive_int("n_cut", n_cut)
