@@ -14,6 +14,7 @@ import pytest
 pytest.importorskip("gearfault.simulator.dynamics.simulate")
 
 from gearfault.features.response import response_signal, response_window_features
+from gearfault.features.speed import estimate_period, revolution_period
 from gearfault.params import (
     Crack,
     IntegrationOptions,
@@ -49,6 +50,23 @@ def test_adapter_gives_rate_speed_and_phase(responses: dict[float, object]) -> N
     # period-one regime: mesh strobes repeat
     strobes = resp.mesh_strobe_state[:, 4]  # type: ignore[attr-defined]
     assert np.ptp(strobes) < 1e-9 * np.std(sig)
+
+
+@pytest.mark.parametrize("q", [0.0, 1e-3, 3e-3])
+def test_revolution_period_of_a_simulated_signal_is_21_mesh_periods(
+    responses: dict[float, object], q: float
+) -> None:
+    """The simulated pair has no run-out: only the crack is revolution-locked, far too weakly
+    for the autocorrelation, whose best lag is a few mesh periods; the tooth count gives the
+    revolution from the mesh period."""
+    sig, fs, f_r, _ = response_signal(responses[q], "y1")  # type: ignore[arg-type]
+    truth = fs / f_r  # 672 samples
+    best = estimate_period(sig, min_period=42)
+    assert best.period / (truth / 21) == pytest.approx(round(best.period / (truth / 21)), abs=1e-3)
+    assert abs(best.period - truth) > 300  # measured 96 (healthy) and 64 samples: 3 and 2 meshes
+    est = revolution_period(sig, 21, min_period=42)
+    assert est.period == pytest.approx(truth, abs=0.01)  # measured error 1.1e-3 samples
+    assert est.mesh_period == pytest.approx(truth / 21, abs=1e-3)
 
 
 @pytest.mark.parametrize(("quantity", "derivative"), [("x", 0), ("y1", 2)])

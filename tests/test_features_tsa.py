@@ -16,6 +16,7 @@ from gearfault.features.speed import (
     marks_from_period,
     marks_from_speed,
     marks_from_tachometer,
+    revolution_period,
 )
 
 DATA = SPECTRAQUEST
@@ -161,6 +162,77 @@ def test_estimate_period_mesh_dominated_needs_min_period() -> None:
     ) + 0.05 * rng.standard_normal(n)
     assert estimate_period(x).period == pytest.approx(period / teeth, rel=1e-3)
     assert estimate_period(x, min_period=450).period == pytest.approx(period, abs=0.05)
+
+
+def _mesh_signal(period: float, teeth: int, revs: int, crack: float, seed: int) -> np.ndarray:
+    """Mesh harmonics 1–3 (non-integer samples per mesh period) plus a once-per-revolution
+    tooth pulse of relative size ``crack`` and 1 % white noise."""
+    n = int(revs * period)
+    k = np.arange(n) / period  # revolutions
+    mesh = sum(np.cos(2 * np.pi * h * teeth * k + h) / h for h in (1, 2, 3))
+    pulse = np.exp(-0.5 * ((k % 1.0 - 0.3) * period / 3.0) ** 2)  # one tooth, ~3 samples wide
+    rng = np.random.default_rng(seed)
+    return mesh + crack * pulse + 0.01 * rng.standard_normal(n)
+
+
+@pytest.mark.parametrize("crack", [0.0, 1e-3, 0.02])
+def test_revolution_period_is_teeth_mesh_periods_when_the_revolution_is_weak(
+    crack: float,
+) -> None:
+    """Without (or with a faint) revolution-locked part, every whole number of mesh periods
+    repeats as well as the revolution: the best lag in a bracket is some multiple, and the
+    tooth count gives the revolution."""
+    period, teeth = 672.4, 21
+    x = _mesh_signal(period, teeth, 25, crack, seed=3)
+    best = estimate_period(x, min_period=500, max_period=900)
+    multiple = best.period / (period / teeth)
+    assert multiple == pytest.approx(round(multiple), abs=0.01)  # a whole number of meshes …
+    assert round(multiple) != teeth  # … but not 21 (measured 16: the shortest in the bracket)
+    for lo, hi in ((500.0, 900.0), (2.0 * teeth, None)):
+        est = revolution_period(x, teeth, min_period=lo, max_period=hi)
+        assert est.period == pytest.approx(period, abs=0.01)  # measured error ≤ 2e-3 samples
+        assert est.mesh_period == pytest.approx(period / teeth, abs=1e-3)
+
+
+def test_revolution_period_keeps_a_clear_revolution() -> None:
+    """A strong revolution-locked part: the best lag is the revolution, whatever the teeth."""
+    period, teeth = 672.4, 21
+    x = _mesh_signal(period, teeth, 25, 3.0, seed=4)
+    best = estimate_period(x, min_period=2 * teeth)
+    assert best.period == pytest.approx(period, abs=0.01)
+    est = revolution_period(x, teeth, min_period=2 * teeth)
+    assert (est.period, est.correlation) == (best.period, best.correlation)
+    assert math.isnan(est.mesh_period)
+
+
+@pytest.mark.parametrize("wander", [0.15, 0.0])
+def test_revolution_period_ignores_a_dominant_line_of_another_order(wander: float) -> None:
+    """A line at a non-integer order dominates the power, as order ≈ 220 does on the
+    SpectraQuest rig: 160 of its periods may correlate as well as the revolution (measured
+    for the coherent line, ``wander = 0``: without the whole-multiple test the result would be
+    1566.7 samples), but the revolution is no whole number of its periods, so it stays.
+    ``wander`` [rad per sample]: phase random walk of the line (0.15: it decorrelates within
+    a few hundred samples, as the rig's line does)."""
+    period = 2151.3
+    n = int(30 * period)
+    k = np.arange(n) / period
+    rng = np.random.default_rng(5)
+    phase = np.cumsum(wander * rng.standard_normal(n))
+    tone = 3.0 * np.cos(2 * np.pi * 219.7 * k + phase)
+    locked = sum(np.cos(2 * np.pi * h * k + 0.3 * h) for h in (1, 5))
+    x = tone + locked + 0.1 * rng.standard_normal(n)
+    best = estimate_period(x, min_period=320)
+    assert best.period == pytest.approx(period, abs=0.6)  # measured 0.16 / 0.33 samples off
+    est = revolution_period(x, 160, min_period=320)
+    assert est.period == best.period and math.isnan(est.mesh_period)
+
+
+def test_revolution_period_errors() -> None:
+    x = _mesh_signal(672.4, 21, 25, 0.0, seed=6)
+    with pytest.raises(ValueError, match=re.escape("teeth = 0 is out of range; allowed")):
+        revolution_period(x, 0)
+    with pytest.raises(ValueError, match=re.escape("max_period = 9000 samples leaves fewer")):
+        revolution_period(x, 21, max_period=9000)
 
 
 def test_estimate_period_errors() -> None:

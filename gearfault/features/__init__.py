@@ -53,6 +53,7 @@ from gearfault.features.speed import (
     marks_from_period,
     marks_from_speed,
     marks_from_tachometer,
+    revolution_period,
 )
 from gearfault.features.tsa import (
     SynchronousAverage,
@@ -93,6 +94,7 @@ __all__ = [
     "residual_signal",
     "response_signal",
     "response_window_features",
+    "revolution_period",
     "rms",
     "section_features",
     "sideband_amplitudes",

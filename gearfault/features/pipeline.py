@@ -9,9 +9,10 @@ Revolutions come from one of (:class:`RevolutionSource`):
 - a known constant shaft frequency [Hz] with the sampling rate [Hz];
 - a known constant period [samples] (order domain);
 - a tachometer channel (pulses found in a streaming pass over that channel only);
-- a period estimated from the signal (:func:`gearfault.features.speed.estimate_period` on the
-  first ``estimate_samples`` samples of the first chosen channel, searched from ``2·teeth``
-  samples up), assumed constant after.
+- a period estimated from the signal (:func:`gearfault.features.speed.revolution_period` on
+  the first ``estimate_samples`` samples of the first chosen channel, searched from
+  ``2·teeth`` samples up; ``teeth`` mesh periods when the signal repeats as well one mesh
+  period off), assumed constant after.
 
 Each row holds ``window``, ``start_sample``, ``stop_sample`` (fractional sample positions of
 the first and last revolution mark), ``revolutions``, ``period_samples``, ``shaft_frequency_hz``
@@ -51,7 +52,7 @@ from gearfault.features.signals import (
 from gearfault.features.speed import (
     PulseDetector,
     RevolutionMarks,
-    estimate_period,
+    revolution_period,
 )
 from gearfault.features.tsa import end_tolerance, time_synchronous_average
 from gearfault.params import check_choice, check_int, check_range
@@ -310,8 +311,9 @@ def _marks_for(
     if source.kind == "estimate":
         if head is None:
             raise ValueError("period estimation needs the first samples of the signal")
-        est = estimate_period(
+        est = revolution_period(
             head[: source.estimate_samples, 0],
+            teeth,
             min_period=2.0 * teeth if source.min_period is None else source.min_period,
             max_period=source.max_period,
         )

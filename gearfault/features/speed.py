@@ -10,7 +10,8 @@ successive once-per-pulse events (``pulses_per_revolution`` per revolution), bui
 - :func:`marks_from_tachometer`: threshold crossings of a tachometer channel (Schmitt trigger,
   sub-sample crossing times by linear interpolation);
 - :func:`estimate_period`: the shaft period [samples] from the signal's autocorrelation, when
-  neither speed nor tachometer is known.
+  neither speed nor tachometer is known; :func:`revolution_period` adds the tooth count, for
+  signals whose revolution-locked part is too weak to show in the autocorrelation.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from gearfault.features.checks import (
 from gearfault.params import check_int, check_range
 
 __all__ = [
+    "MESH_MULTIPLE_TOLERANCE",
     "PeriodEstimate",
     "PulseDetector",
     "RevolutionMarks",
@@ -39,6 +41,7 @@ __all__ = [
     "marks_from_period",
     "marks_from_speed",
     "marks_from_tachometer",
+    "revolution_period",
 ]
 
 
@@ -288,12 +291,17 @@ class PeriodEstimate:
         Number of autocorrelation peaks (at 1, 2, … periods) fitted for sub-sample precision.
     coarse_lag : int
         The integer lag first selected.
+    mesh_period : float
+        ``nan``, or the mesh period [samples] the revolution was built from (``teeth`` mesh
+        periods, :func:`revolution_period`) when the signal repeats as well one mesh period
+        off its best revolution lag.
     """
 
     period: float
     correlation: float
     multiples_used: int
     coarse_lag: int
+    mesh_period: float = float("nan")
 
 
 def autocorrelation(x: ArrayLike, max_lag: int | None = None) -> NDArray[np.float64]:
@@ -419,7 +427,10 @@ def estimate_period(
     sel = np.flatnonzero((lags >= lags[first] / 1.5) & (lags <= 1.5 * lags[first]))
     coarse = int(lags[sel[np.argmax(height[sel])]])
     period, corr = _parabolic_peak(r, coarse)
-    ks, ls = [1.0], [period]
+    # least squares of l_k = k·P through the origin: P = Σ k l_k / Σ k², kept as running sums
+    # (a short period fits thousands of multiples)
+    sum_kl, sum_kk = period, 1.0
+    used = 1
     k = 2
     while k * period <= n / 2:
         guess = k * period
@@ -428,13 +439,123 @@ def estimate_period(
         if a < 1 or b >= r.size - 1:
             break
         i = a + int(np.argmax(r[a : b + 1]))
-        if r[i] < 0.5 * corr:
+        if r[i] < 0.5 * corr or i in (a, b):  # faded, or no peak near k·P (the window's edge)
             break
         pos, _ = _parabolic_peak(r, i)
-        ks.append(float(k))
-        ls.append(pos)
-        karr, larr = np.array(ks), np.array(ls)
-        period = float(karr @ larr / (karr @ karr))
+        sum_kl += k * pos
+        sum_kk += float(k * k)
+        used += 1
+        period = sum_kl / sum_kk
         k += 1
     check_enough_revolutions(n, period, mrev)
-    return PeriodEstimate(float(period), float(corr), len(ks), coarse)
+    return PeriodEstimate(float(period), float(corr), used, coarse)
+
+
+MESH_MULTIPLE_TOLERANCE = 0.1
+"""How close [mesh periods] the best lag must be to a whole number of mesh periods for
+:func:`revolution_period` to take it for one of the mesh-periodic lags rather than a
+revolution."""
+
+
+def _height_near(r: NDArray[np.float64], lag: float, half: int) -> float:
+    """Highest parabolically interpolated autocorrelation within ``half`` samples of ``lag``."""
+    a, b = max(1, round(lag) - half), min(r.size - 2, round(lag) + half)
+    if a > b:
+        return float("nan")
+    i = a + int(np.argmax(r[a : b + 1]))
+    if r[i] < r[i - 1] or r[i] < r[i + 1]:  # the window's edge, not a peak: no extrapolation
+        return float(r[i])
+    return _parabolic_peak(r, i)[1]
+
+
+def revolution_period(
+    x: ArrayLike,
+    teeth: int,
+    *,
+    min_period: float | None = None,
+    max_period: float | None = None,
+    tolerance: float = 0.02,
+    min_revolutions: int = MIN_REVOLUTIONS,
+) -> PeriodEstimate:
+    """Estimate the revolution period [samples] of a gear signal, knowing the tooth count.
+
+    :func:`estimate_period` finds the best repetition lag P in ``[min_period, max_period]``.
+    A revolution of a shaft whose gear has ``teeth`` teeth holds ``teeth`` mesh periods, but
+    when the revolution-locked part of the signal is weak (a simulated gear without run-out,
+    a small crack under a strong mesh tone: the demo's 3 mm crack changes the autocorrelation
+    at 672 against 640 samples by 1e-5) every whole number of mesh periods correlates about
+    as well, and P is one of them.  So the mesh period P_m is estimated too
+    (:func:`estimate_period` over ``[min_period, max_period] / teeth``), and the revolution
+    is ``teeth · P_m`` when P is itself a whole number of mesh periods (within
+    :data:`MESH_MULTIPLE_TOLERANCE`), ``teeth · P_m`` lies in the search range and it
+    correlates within ``tolerance`` as well as P; otherwise P.  A revolution that is no whole
+    number of the signal's shortest period stays P: the SpectraQuest recordings, whose
+    shortest period is a line of order ≈ 210–220 (P/P_m = 219.7 on b30hz80), not their
+    160-order mesh.
+
+    Parameters
+    ----------
+    x : array_like, shape (n,) or (n, channels)
+        The signal [any unit].
+    teeth : int
+        Teeth of the gear on the shaft whose revolution is wanted (mesh periods per
+        revolution), in [1, 10000].
+    min_period, max_period : float, optional
+        Search range of the revolution [samples], as for :func:`estimate_period`.
+    tolerance : float
+        Relative drop from the highest correlation still counted as "as high", in (0, 1).
+    min_revolutions : int
+        The record must hold this many revolutions.
+
+    Returns
+    -------
+    PeriodEstimate
+        With ``mesh_period`` set when the revolution is ``teeth`` mesh periods.
+
+    Raises
+    ------
+    ValueError
+        As :func:`estimate_period`.
+    """
+    from gearfault.features.checks import check_teeth
+
+    z = check_teeth(teeth)
+    est = estimate_period(
+        x,
+        min_period=min_period,
+        max_period=max_period,
+        tolerance=tolerance,
+        min_revolutions=min_revolutions,
+    )
+    if z < 2:
+        return est
+    arr = as_signal(x, "signal", allow_2d=True)
+    n = arr.shape[0]
+    lo = 4.0 if min_period is None else float(min_period)
+    hi = n / min_revolutions if max_period is None else float(max_period)
+    try:
+        mesh = estimate_period(
+            arr,
+            min_period=max(2.0, lo / z),
+            max_period=hi / z,
+            tolerance=tolerance,
+            min_revolutions=min_revolutions * z,
+        )
+    except ValueError:  # no mesh-period repetition in range: nothing to compare
+        return est
+    period = z * mesh.period
+    multiple = est.period / mesh.period
+    if (
+        not lo <= period <= hi
+        or abs(period - est.period) <= 0.5
+        or abs(multiple - round(multiple)) > MESH_MULTIPLE_TOLERANCE
+    ):  # out of range, already the revolution, or a best lag that is no whole mesh multiple
+        return est
+    r = autocorrelation(arr, max_lag=math.ceil(max(period, est.period)) + 2)
+    half = max(1, math.ceil(0.25 * mesh.period))
+    corr = _height_near(r, period, half)
+    if not corr >= (1.0 - tolerance) * _height_near(r, est.period, half):
+        return est
+    return PeriodEstimate(
+        float(period), float(corr), mesh.multiples_used, round(period), mesh.period
+    )
