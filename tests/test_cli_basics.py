@@ -72,6 +72,20 @@ def test_console_script_traceback_free(tmp_path):
     )
 
 
+def test_a_reader_that_goes_away_is_no_error():
+    """``gearfault … | head``: the closed pipe ends the command quietly, exit 141 (as SIGPIPE)."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gearfault", "assumptions"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()  # the reader leaves before the first line is written
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 141
+    assert err == ""
+
+
 def test_assumptions_lists_every_default(capsys):
     from gearfault.assumptions import ALL
 

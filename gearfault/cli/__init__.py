@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
 from collections.abc import Sequence
@@ -66,10 +67,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not getattr(args, "_run", None):
             parser.print_help(sys.stderr)
             return 2
-        return int(args._run(args) or 0)
+        code = int(args._run(args) or 0)
+        sys.stdout.flush()  # a reader that went away shows here, inside the handlers
+        return code
     except CliError as exc:
         print(str(exc).splitlines()[0] if str(exc) else "gearfault: error", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # the reader of stdout went away (e.g. ``| head``): no error message, and no second
+        # failure when Python flushes stdout at exit; 141 = 128 + SIGPIPE, as a shell reports
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
     except (ValueError, OSError, KeyError) as exc:
         msg = " ".join(str(exc).split()) or type(exc).__name__
         print(f"gearfault: error: {msg}", file=sys.stderr)
