@@ -171,3 +171,28 @@ def test_plot_stiffness_rejects_bad_input(tmp_path):
         {"a": table}, tmp_path / "m.png", x_axis="mesh_periods", extra_formats=()
     )
     assert written == [tmp_path / "m.png"]
+
+
+def test_a_long_title_is_wrapped_inside_the_figure(tmp_path, monkeypatch):
+    """The CLI titles the plot with the table's description (≈ 200 characters): it must stay
+    within the figure, not run off both sides."""
+    import gearfault.plots.stiffness as plots
+
+    table = mesh_stiffness(
+        paper_pair(),
+        Crack(2e-3, math.radians(20)),
+        MeshOptions(slices=5, positions_per_mesh_period=8),
+    )
+    assert len(table.description) > 1.5 * plots.TITLE_WIDTH  # two lines at least (176 chars)
+    drawn = []
+    save = plots.save_figure
+    monkeypatch.setattr(plots, "save_figure", lambda fig, *a: drawn.append(fig) or save(fig, *a))
+    plot_stiffness({"a": table}, tmp_path / "t.png", title=table.description, extra_formats=())
+    (fig,) = drawn
+    title = fig.axes[0].title
+    lines = title.get_text().splitlines()
+    assert len(lines) >= 2 and max(map(len, lines)) <= plots.TITLE_WIDTH
+    assert " ".join(lines) == " ".join(table.description.split())  # nothing lost
+    renderer = fig.canvas.get_renderer()
+    box, frame = title.get_window_extent(renderer), fig.bbox
+    assert frame.x0 <= box.x0 and box.x1 <= frame.x1 and box.y1 <= frame.y1

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Literal
@@ -17,6 +18,9 @@ import numpy as np
 from gearfault.fileio import atomic_path
 from gearfault.params import Crack, GearPair, MeshOptions, paper_pair
 from gearfault.simulator.mesh.table import StiffnessTable
+
+TITLE_WIDTH = 110
+"""Characters per title line of :func:`plot_stiffness` (its 8-inch figure at 9 pt)."""
 
 __all__ = [
     "FIGURE5_ANGLE_CASES",
@@ -151,6 +155,7 @@ def plot_stiffness(
     path : path-like
         Output file (its extension chooses the format, e.g. ``.png``).
     title : str or None
+        Title above the axes, wrapped at :data:`TITLE_WIDTH` characters.
     x_axis : {"degrees", "mesh_periods"}
         Pinion angle unit of the x axis.
     window : (float, float) or None
@@ -170,8 +175,8 @@ def plot_stiffness(
     fig = Figure(figsize=(8.0, 3.6), layout="constrained")
     ax = fig.add_subplot(1, 1, 1)
     _draw(ax, tables, x_axis, window)
-    if title:
-        ax.set_title(title, fontsize=9)
+    if title:  # wrapped to the figure's width (≈ 110 characters at 9 pt on 8 inches)
+        ax.set_title(textwrap.fill(title, TITLE_WIDTH), fontsize=9)
     return save_figure(fig, path, extra_formats)
 
 
