@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 
 NAME = "demo"
-HELP = "run the main job end to end (a few minutes on 2 cores) and write the HTML report"
+HELP = "run the main job end to end (about 1.5 minutes on 2 idle cores) and write the HTML report"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
