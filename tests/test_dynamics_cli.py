@@ -145,6 +145,35 @@ def test_simulate_command_errors_are_one_line(tmp_path, table_csv, capsys):
     assert not (tmp_path / "r.npz").exists()
 
 
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--speed", "0"], "--speed = 0 r/min is out of range; allowed (0, 954930] r/min"),
+        (["--speed", "-100"], "--speed = -100 r/min is out of range; allowed (0, 954930] r/min"),
+        (["--speed", "1e6"], "--speed = 1e+06 r/min is out of range; allowed (0, 954930] r/min"),
+        (["--speed", "nan"], "--speed = nan r/min is out of range; allowed (0, 954930] r/min"),
+        (
+            ["--crack-depth", "1e-3", "--crack-angle", "95"],
+            "--crack-angle = 95 deg is out of range; allowed (0, 90) deg",
+        ),
+        # already in the unit typed (m): the library's message, unchanged
+        (
+            ["--backlash=-1e-5"],
+            "Operating.backlash = -1e-05 m is out of range; allowed [0, 0.01] m",
+        ),
+    ],
+)
+@pytest.mark.parametrize("command", ["simulate", "config"])
+def test_user_unit_flags_are_refused_in_their_unit(tmp_path, capsys, command, flags, message):
+    out = tmp_path / ("r.npz" if command == "simulate" else "c.toml")
+    code = main([command, *flags, "--out", str(out)])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert err.splitlines() == [f"gearfault: error: {message}"]
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_figure_has_four_panels_with_units(tmp_path):
     r = simulate(
         paper_pair(),

@@ -96,6 +96,35 @@ def test_cli_bad_option_value_exits_2(tmp_path, capsys, flags, message):
     assert not out.exists()
 
 
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        # argparse (before Python 3.14) takes "--crack-depth -1e-3" for an unknown option, so
+        # a negative exponent-form value goes as --crack-depth=VALUE; it gets the range error
+        (["--crack-depth=-1e-3"], "Crack.depth = -0.001 m is out of range; allowed [0, 0.05] m"),
+        (
+            ["--crack-depth", "-0.001"],
+            "Crack.depth = -0.001 m is out of range; allowed [0, 0.05] m",
+        ),
+        # degrees are refused in degrees, naming the flag (not Crack.angle in rad)
+        (
+            ["--crack-depth", "1e-3", "--crack-angle", "95"],
+            "--crack-angle = 95 deg is out of range; allowed (0, 90) deg",
+        ),
+        (["--crack-angle=-5"], "--crack-angle = -5 deg is out of range; allowed (0, 90) deg"),
+        (["--crack-angle", "90"], "--crack-angle = 90 deg is out of range; allowed (0, 90) deg"),
+    ],
+)
+def test_cli_bad_crack_is_one_line_in_the_flags_unit(tmp_path, capsys, flags, message):
+    out = tmp_path / "k.csv"
+    rc = main(["stiffness", *flags, "--out", str(out)])
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert err.splitlines() == [f"gearfault: error: {message}"]
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_cli_healthy_root_segment_flag_changes_the_crack_only(tmp_path):
     a, b = tmp_path / "a.csv", tmp_path / "b.csv"
     base = ["stiffness", "--crack-depth", "2e-3", *SMALL]

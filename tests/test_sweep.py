@@ -354,6 +354,31 @@ def _record_work(monkeypatch: pytest.MonkeyPatch) -> list[str]:
     return calls
 
 
+_BAD_EXECUTION: list[tuple[tuple[str, list[float]], dict[str, object], str]] = [
+    (
+        ("backlash", [1e-5]),
+        {"backend": "threads"},
+        "backend = 'threads' is not allowed; choose one of ('loky', 'dask', 'sequential')",
+    ),
+    (
+        ("backlash", [1e-5]),
+        {"backend": "loky", "n_workers": 0},
+        "n_workers = 0 is out of range; allowed whole numbers >= 1",
+    ),
+    (
+        ("backlash", [1e-5]),
+        {"n_workers": 1.5},
+        "n_workers = 1.5 is out of range; allowed whole numbers >= 1",
+    ),
+    (
+        ("backlash", [1e-5]),
+        {"scheduler": "tcp://x:1"},
+        "scheduler = 'tcp://x:1' is only used with backend='dask', got backend='sequential'",
+    ),
+]
+"""Execution settings refused by run_tasks, which the sweeps must refuse before any work."""
+
+
 @pytest.mark.parametrize(
     ("args", "kwargs", "message"),
     [
@@ -392,6 +417,7 @@ def _record_work(monkeypatch: pytest.MonkeyPatch) -> list[str]:
             {},
             "Operating.speed = -104.72 rad/s is out of range; allowed (0, 100000] rad/s",
         ),
+        *_BAD_EXECUTION,
     ],
 )
 def test_bad_values_fail_before_anything_runs(
@@ -401,9 +427,27 @@ def test_bad_values_fail_before_anything_runs(
     message: str,
 ) -> None:
     calls = _record_work(monkeypatch)
-    with pytest.raises(ValueError, match=re.escape(message)):
-        bifurcation_sweep(*args, backend="sequential", progress=False, **kwargs)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=f"^{re.escape(message)}$"):
+        bifurcation_sweep(*args, **{"backend": "sequential", "progress": False, **kwargs})  # type: ignore[arg-type]
     assert calls == []  # no stiffness table was built and no run started
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [(k, m) for _, k, m in _BAD_EXECUTION])
+def test_bad_execution_settings_fail_before_the_waterfall_builds_its_tables(
+    monkeypatch: pytest.MonkeyPatch, kwargs: dict[str, object], message: str
+) -> None:
+    calls = _record_work(monkeypatch)
+    with pytest.raises(ValueError, match=f"^{re.escape(message)}$"):
+        waterfall([1000.0 * RPM], **{"backend": "sequential", "progress": False, **kwargs})  # type: ignore[arg-type]
+    assert calls == []
+
+
+def test_the_stand_ins_see_a_good_waterfall_build_its_tables_and_run() -> None:
+    with pytest.MonkeyPatch.context() as monkeypatch:
+        calls = _record_work(monkeypatch)
+        with pytest.raises(_Ran):
+            waterfall([1000.0 * RPM], backend="sequential", progress=False)
+    assert calls == ["stiffness", "stiffness", "runs"]  # healthy and 4 mm, then the runs
 
 
 def test_the_stand_ins_see_a_good_sweep_build_its_table_and_run() -> None:

@@ -9,7 +9,8 @@ import pytest
 from pinned import pinned_operating
 
 from gearfault.cli import main
-from gearfault.params import IntegrationOptions, Scenario
+from gearfault.cli.common import user_to_si
+from gearfault.params import Crack, IntegrationOptions, Operating, Scenario
 from gearfault.plots.bifurcation import display_units, plot_bifurcation
 from gearfault.plots.waterfall import plot_waterfall
 from gearfault.simulator.mesh.table import StiffnessTable
@@ -86,6 +87,39 @@ def test_sweep_command_takes_degrees_for_angles(tmp_path):
             [*"--param backlash --from 0 --to 1e-5 --num 2 --scheduler tcp://x:1".split()],
             "--scheduler 'tcp://x:1' needs --backend dask, got --backend sequential",
         ),
+        (
+            [*"--param backlash --from 0 --to 1e-5 --num 2 --crack-depths 0,x".split()],
+            "--crack-depths '0,x': give comma-separated depths in m",
+        ),
+        # values typed in r/min or degrees are refused in that unit, naming the flag
+        (
+            [*"--param speed --from 1000 --to -100 --num 2".split()],
+            "--param speed: --to = -100 r/min is out of range; allowed (0, 954930] r/min",
+        ),
+        (
+            [*"--param speed --from 0 --to 1000 --num 2".split()],
+            "--param speed: --from = 0 r/min is out of range; allowed (0, 954930] r/min",
+        ),
+        (
+            [*"--param crack_angle --from 20 --to 95 --num 2 --crack-depths 1e-3".split()],
+            "--param crack_angle: --to = 95 deg is out of range; allowed (0, 90) deg",
+        ),
+        (
+            [*"--param error_phase --from -400 --to 0 --num 2".split()],
+            "--param error_phase: --from = -400 deg is out of range; allowed [-360, 360] deg",
+        ),
+        (
+            [*"--param backlash --from 0 --to 1e-5 --num 2 --crack-angle 95".split()],
+            "--crack-angle = 95 deg is out of range; allowed (0, 90) deg",
+        ),
+        (
+            [*"--param backlash --from 0 --to 1e-5 --num 2 --speed -5".split()],
+            "--speed = -5 r/min is out of range; allowed (0, 954930] r/min",
+        ),
+        (
+            [*"--param backlash --from 0 --to 1e-5 --num 2 --speed 2e6".split()],
+            "--speed = 2e+06 r/min is out of range; allowed (0, 954930] r/min",
+        ),
     ],
 )
 def test_sweep_command_bad_input_is_one_line_exit_2(tmp_path, capsys, argv, message):
@@ -94,7 +128,106 @@ def test_sweep_command_bad_input_is_one_line_exit_2(tmp_path, capsys, argv, mess
     err = capsys.readouterr().err
     assert "Traceback" not in err
     assert err.splitlines() == [f"gearfault: error: {message}"]
-    assert not (tmp_path / "o" / "sweep.npz").exists()
+    assert list(tmp_path.iterdir()) == []  # not even an empty --out directory
+
+
+def test_sweep_command_with_one_value_ignores_to(tmp_path):
+    # --num 1 runs --from only, so --to is not checked (as for an SI parameter)
+    out = tmp_path / "s"
+    code = main(
+        ["sweep", "--param", "speed", "--from", "10000", "--to=-1", "--num", "1",
+         "--backend", "sequential", "--out", str(out), "--no-lyapunov", "--no-zero-one", *FAST]
+    )  # fmt: skip
+    assert code == 0
+    res = BifurcationResult.load(out / "sweep.npz")
+    np.testing.assert_allclose(res.values, [10000 * 2 * math.pi / 60], rtol=1e-15)
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (
+            [*"--from 1000 --to -100 --num 2".split()],
+            "--to = -100 r/min is out of range; allowed (0, 954930] r/min",
+        ),
+        (
+            [*"--from 1e6 --to 2000 --num 2".split()],
+            "--from = 1e+06 r/min is out of range; allowed (0, 954930] r/min",
+        ),
+        (
+            [*"--from 1000 --to 2000 --num 2 --crack-angle 0".split()],
+            "--crack-angle = 0 deg is out of range; allowed (0, 90) deg",
+        ),
+        (
+            [*"--from 1000 --to 2000 --num 2 --dof y1 --max-order 1e9".split()],
+            "max_order = 1e+09 is out of range; allowed (0, 168] for 16 samples per mesh period",
+        ),
+        (
+            [*"--from 1000 --to 2000 --num 2 --crack-depths x".split()],
+            "--crack-depths 'x': give comma-separated depths in m",
+        ),
+    ],
+)
+def test_waterfall_command_bad_input_is_one_line_exit_2(tmp_path, capsys, argv, message):
+    code = main(["waterfall", *argv, "--out", str(tmp_path / "o"), "--backend", "sequential"])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert err.splitlines() == [f"gearfault: error: {message}"]
+    assert list(tmp_path.iterdir()) == []  # not even an empty --out directory
+
+
+@pytest.mark.parametrize("command", ["sweep", "waterfall"])
+def test_an_out_that_cannot_be_a_directory_is_refused_before_any_run(tmp_path, capsys, command):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    args = ["--param", "backlash"] if command == "sweep" else []
+    for out, message in (
+        (blocker, f"--out {str(blocker)!r}: exists and is not a directory"),
+        (blocker / "sub", f"--out {str(blocker / 'sub')!r}: cannot write under {str(blocker)!r}"),
+    ):
+        code = main(
+            [command, *args, "--from", "9000", "--to", "10000", "--num", "2",
+             "--backend", "sequential", "--out", str(out), *FAST]
+        )  # fmt: skip
+        assert code == 2
+        assert capsys.readouterr().err.splitlines() == [f"gearfault: error: {message}"]
+    assert list(tmp_path.iterdir()) == [blocker] and blocker.read_text() == "x"
+
+
+@pytest.mark.parametrize(
+    "parameter, build",
+    [
+        ("speed", lambda v: Operating(speed=v)),
+        ("error_phase", lambda v: Operating(error_phase=v)),
+        ("crack_angle", lambda v: Crack(depth=0.0, angle=v)),
+    ],
+)
+def test_the_cli_ranges_in_user_units_are_the_library_ranges(parameter, build):
+    # the CLI refuses r/min and degree values itself (to report them in those units): it must
+    # refuse exactly what the library refuses, at and around both ends of the range
+    from gearfault.cli.common import _USER_UNITS
+
+    unit = _USER_UNITS[parameter]
+    ends = [unit.from_si(unit.low), unit.from_si(unit.high)]
+    typed = [v * (1 + s) + s for v in ends for s in (-1e-9, 0.0, 1e-9)]
+    typed += [0.0, 1.0, -1.0, 45.0, 1e4, 1e7, math.inf, -math.inf, math.nan]
+    for value in typed:
+        si = unit.to_si(value)
+        try:
+            build(si)
+        except ValueError:
+            library_ok = False
+        else:
+            library_ok = True
+        try:
+            assert user_to_si(parameter, value, "--flag") == si
+        except ValueError as exc:
+            assert str(exc).startswith(f"--flag = {value:g} {unit.unit} is out of range; ")
+            cli_ok = False
+        else:
+            cli_ok = True
+        assert cli_ok == library_ok, (parameter, value)
 
 
 def test_waterfall_command_reports_the_critical_speed(tmp_path, capsys):

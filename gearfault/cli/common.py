@@ -1,7 +1,9 @@
 """Options shared by several subcommands, and their conversion to SI parameter objects.
 
 The CLI speaks the units people type (r/min, degrees, metres for small lengths); the library
-speaks SI only.  Every conversion happens here.
+speaks SI only.  Every conversion happens here, and a value out of range is refused here in the
+unit it was typed in, naming the flag (``--speed = -5 r/min is out of range; allowed (0,
+954930] r/min``), not in the SI unit the library would report.
 """
 
 from __future__ import annotations
@@ -9,17 +11,84 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+import os
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
-from gearfault.params import Crack, Scenario, rpm_to_rad_per_s
+from gearfault.params import Crack, Scenario, rad_per_s_to_rpm, rpm_to_rad_per_s
 
 __all__ = [
     "add_config_argument",
     "add_crack_arguments",
     "add_operating_arguments",
+    "checked_output_dir",
     "scenario_from_args",
+    "user_to_si",
 ]
+
+
+@dataclasses.dataclass(frozen=True)
+class _UserUnit:
+    """A parameter typed in a unit other than SI, with the range the library allows (in SI)."""
+
+    unit: str
+    to_si: Callable[[float], float]
+    from_si: Callable[[float], float]
+    low: float
+    high: float
+    low_open: bool = False
+    high_open: bool = False
+
+
+_USER_UNITS: dict[str, _UserUnit] = {
+    # the ranges are those gearfault.params checks (Operating.speed, Operating.error_phase,
+    # Crack.angle); tests/test_sweep_cli.py pins them against the library
+    "speed": _UserUnit("r/min", rpm_to_rad_per_s, rad_per_s_to_rpm, 0.0, 1e5, low_open=True),
+    "error_phase": _UserUnit("deg", math.radians, math.degrees, -2.0 * math.pi, 2.0 * math.pi),
+    "crack_angle": _UserUnit(
+        "deg", math.radians, math.degrees, 0.0, math.pi / 2, low_open=True, high_open=True
+    ),
+}
+
+
+def user_to_si(parameter: str, value: float, flag: str) -> float:
+    """Convert ``value`` of ``parameter`` given as ``flag`` (r/min, degrees, else SI) to SI.
+
+    A parameter typed in r/min or degrees is checked against the library's range here, so the
+    error names ``flag`` and gives the value and the range in the flag's unit; an SI value
+    passes unchanged (the library's own message is already in the unit typed).
+    """
+    u = _USER_UNITS.get(parameter)
+    if u is None:
+        return float(value)
+    si = u.to_si(value)
+    bad = not math.isfinite(si) or (
+        si < u.low or (u.low_open and si == u.low) or si > u.high or (u.high_open and si == u.high)
+    )
+    if bad:
+        left = "(" if u.low_open else "["
+        right = ")" if u.high_open else "]"
+        raise ValueError(
+            f"{flag} = {value:g} {u.unit} is out of range; allowed "
+            f"{left}{u.from_si(u.low):g}, {u.from_si(u.high):g}{right} {u.unit}"
+        )
+    return si
+
+
+def checked_output_dir(path: str, flag: str = "--out") -> Path:
+    """The output directory ``path`` given as ``flag``: checked now, created only when written.
+
+    Refused up front (before any work) when it is a file or cannot be created or written to;
+    it is not created here, so a command refused later leaves nothing behind.
+    """
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"{flag} {path!r}: exists and is not a directory")
+    existing = next(p for p in (out.absolute(), *out.absolute().parents) if p.exists())
+    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
+        raise ValueError(f"{flag} {path!r}: cannot write under {str(existing)!r}")
+    return out
 
 
 def add_config_argument(parser: argparse.ArgumentParser) -> None:
@@ -45,7 +114,12 @@ def add_operating_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--torque", type=float, metavar="NM", help="input torque [N·m]")
     g.add_argument("--backlash", type=float, metavar="M", help="half backlash b [m]")
     g.add_argument("--error-amplitude", type=float, metavar="M", help="error amplitude er₁ [m]")
-    g.add_argument("--mean-error", type=float, metavar="M", help="mean error e₀ [m]")
+    g.add_argument(
+        "--mean-error",
+        type=float,
+        metavar="M",
+        help="mean error e₀ [m]; a negative one in exponent form as --mean-error=-1e-5",
+    )
     g.add_argument("--damping-ratio", type=float, metavar="Z", help="mesh damping ratio ζ_m")
     g.add_argument("--bearing-damping-ratio", type=float, metavar="Z", help="bearing damping ζ_b")
 
@@ -57,7 +131,7 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
     scenario = load_config(args.config) if getattr(args, "config", None) else Scenario()
     op_changes: dict[str, float] = {}
     mapping: dict[str, tuple[str, Callable[[float], float]]] = {
-        "speed": ("speed", rpm_to_rad_per_s),
+        "speed": ("speed", lambda rpm: user_to_si("speed", rpm, "--speed")),
         "torque": ("input_torque", float),
         "backlash": ("backlash", float),
         "error_amplitude": ("error_amplitude", float),
@@ -81,7 +155,7 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
         if depth is not None:
             changes["depth"] = depth
         if angle is not None:
-            changes["angle"] = math.radians(angle)
+            changes["angle"] = user_to_si("crack_angle", angle, "--crack-angle")
         if gear is not None:
             changes["gear"] = gear
         if tooth is not None:

@@ -14,23 +14,13 @@ from gearfault.cli.common import (
     add_config_argument,
     add_crack_arguments,
     add_operating_arguments,
+    checked_output_dir,
     scenario_from_args,
+    user_to_si,
 )
 
 NAME = "sweep"
 HELP = "bifurcation diagram: strobe points and motion state over one parameter (parallel)"
-
-_USER_UNITS: dict[str, tuple[float, str]] = {
-    "speed": (2.0 * math.pi / 60.0, "r/min"),
-    "error_phase": (math.pi / 180.0, "degrees"),
-    "crack_angle": (math.pi / 180.0, "degrees"),
-}
-
-
-def user_to_si(parameter: str, value: float) -> float:
-    """Convert a CLI value of ``parameter`` (r/min, degrees, else SI) to SI."""
-    factor, _ = _USER_UNITS.get(parameter, (1.0, ""))
-    return float(value) * factor
 
 
 def parse_depths(text: str) -> tuple[float, ...]:
@@ -159,7 +149,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import dataclasses
     import time
-    from pathlib import Path
 
     import numpy as np
 
@@ -177,14 +166,19 @@ def run(args: argparse.Namespace) -> int:
     changes = integration_changes(args)
     if changes:
         scenario = scenario.with_(integration=dataclasses.replace(scenario.integration, **changes))
-    values = np.linspace(user_to_si(name, args.start), user_to_si(name, args.stop), args.num)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        first = user_to_si(name, args.start, "--from")
+        last = user_to_si(name, args.stop, "--to") if args.num > 1 else first
+    except ValueError as exc:
+        raise ValueError(f"--param {name}: {exc}") from exc
+    values = np.linspace(first, last, args.num)
+    depths = parse_depths(args.crack_depths)
+    out = checked_output_dir(args.out)
     start = time.perf_counter()
     result = bifurcation_sweep(
         name,
         values,
-        crack_depths=parse_depths(args.crack_depths),
+        crack_depths=depths,
         scenario=scenario,
         continuation=args.continuation,
         continuation_transient_revolutions=args.continuation_transient,
@@ -198,6 +192,7 @@ def run(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
     )
     elapsed = time.perf_counter() - start
+    out.mkdir(parents=True, exist_ok=True)  # only now: a refused sweep leaves nothing behind
     result.save(out / "sweep.npz")
     frame = result.to_frame()
     with atomic_path(out / "runs.csv") as tmp:

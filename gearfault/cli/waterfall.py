@@ -8,7 +8,9 @@ from gearfault.cli.common import (
     add_config_argument,
     add_crack_arguments,
     add_operating_arguments,
+    checked_output_dir,
     scenario_from_args,
+    user_to_si,
 )
 from gearfault.cli.sweep import (
     add_execution_arguments,
@@ -55,12 +57,10 @@ def run(args: argparse.Namespace) -> int:
     import dataclasses
     import math
     import time
-    from pathlib import Path
 
     import numpy as np
 
     from gearfault.fileio import atomic_path
-    from gearfault.params import rpm_to_rad_per_s
     from gearfault.simulator.sweep import waterfall
 
     if args.num < 1:
@@ -70,13 +70,15 @@ def run(args: argparse.Namespace) -> int:
     changes = integration_changes(args)
     if changes:
         scenario = scenario.with_(integration=dataclasses.replace(scenario.integration, **changes))
-    speeds = np.linspace(rpm_to_rad_per_s(args.start), rpm_to_rad_per_s(args.stop), args.num)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    first = user_to_si("speed", args.start, "--from")
+    last = user_to_si("speed", args.stop, "--to") if args.num > 1 else first
+    speeds = np.linspace(first, last, args.num)
+    depths = parse_depths(args.crack_depths)
+    out = checked_output_dir(args.out)
     start = time.perf_counter()
     result = waterfall(
         speeds,
-        crack_depths=parse_depths(args.crack_depths),
+        crack_depths=depths,
         scenario=scenario,
         dof=args.dof,
         max_order=args.max_order,
@@ -87,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
     )
     elapsed = time.perf_counter() - start
+    out.mkdir(parents=True, exist_ok=True)  # only now: a refused waterfall leaves nothing behind
     result.save(out / "waterfall.npz")
     with atomic_path(out / "waterfall.csv") as tmp:
         result.to_frame().to_csv(tmp, index=False)

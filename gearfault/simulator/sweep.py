@@ -731,6 +731,20 @@ def _execute(
     )
 
 
+def _check_execution(backend: Any, n_workers: Any, scheduler: Any) -> None:
+    """Refuse execution settings as :func:`gearfault.parallel.run_tasks` does, but up front:
+    before any stiffness table is built or any run started."""
+    from gearfault.parallel import BACKENDS, _check_workers
+
+    if backend not in BACKENDS:
+        raise ValueError(f"backend = {backend!r} is not allowed; choose one of {BACKENDS}")
+    _check_workers(n_workers)
+    if scheduler is not None and backend != "dask":
+        raise ValueError(
+            f"scheduler = {scheduler!r} is only used with backend='dask', got backend={backend!r}"
+        )
+
+
 def bifurcation_sweep(
     parameter: str,
     values: ArrayLike,
@@ -815,6 +829,7 @@ def bifurcation_sweep(
     for flag_name, flag in (("lyapunov", lyapunov), ("zero_one", zero_one)):
         if flag not in (True, False, "auto"):
             raise ValueError(f"{flag_name} = {flag!r} is not allowed; choose True, False or 'auto'")
+    _check_execution(backend, n_workers, scheduler)
     if name == "crack_depth":
         depths: tuple[float, ...] = (math.nan,)
     else:
@@ -1208,6 +1223,7 @@ def waterfall(
     depths = tuple(float(d) for d in _as_values(crack_depths, "crack_depths"))
     if dof not in DOF_NAMES:
         raise ValueError(f"dof = {dof!r}; choose one of {DOF_NAMES}")
+    _check_execution(backend, n_workers, scheduler)
     n = scenario.integration.steps_per_mesh_period
     if samples_per_mesh_period < 2 or n % samples_per_mesh_period:
         raise ValueError(
