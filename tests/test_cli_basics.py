@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import subprocess
 import sys
 
@@ -93,3 +94,29 @@ def test_assumptions_lists_every_default(capsys):
     out = capsys.readouterr().out
     for a in ALL:
         assert a.name in out
+    lines = out.splitlines()
+    heads = [i for i, line in enumerate(lines) if not line.startswith("    ")]
+    assert len(heads) == len(ALL)  # one "NAME = value unit" line per assumption, in order
+    for i, a in zip(heads, ALL, strict=True):
+        name, _, shown = lines[i].partition(" = ")
+        assert name == a.name
+        if a.unit:
+            assert shown.endswith(f" {a.unit}"), lines[i]
+            shown = shown[: -len(a.unit) - 1]
+        # the printed value reads back as the assumption's value, in full precision
+        assert ast.literal_eval(shown) == a.value, lines[i]
+        assert lines[i + 1] == f"    {a.reasoning}"
+    # a few as a reader sees them (SI; the speed range is 1000-16000 r/min in rad/s)
+    for line in (
+        "INPUT_TORQUE = 100.0 N·m",
+        "BACKLASH = 1e-05 m",
+        "ERROR_AMPLITUDE = 3e-05 m",
+        "MESH_DAMPING_RATIO = 0.065",
+        "YOUNGS_MODULUS = 206000000000.0 Pa",
+        "CRACK_ANGLE = 0.3490658503988659 rad",
+        "SWEEP_SPEED_RANGE = (104.71975511965977, 1675.5160819145563) rad/s",
+        "SLICES = 50",
+        "FEATURE_NB4_HALF_BAND = None orders",
+        "INERTIA_MODEL = 'solid disc of pitch radius'",
+    ):
+        assert line in lines

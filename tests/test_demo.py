@@ -25,6 +25,20 @@ COMPUTED = (
     "scorecard",
     "provenance",
 )
+STAGES = (  # gearfault demo's stages, in order (docs/notes/report.md)
+    "scenario",
+    "mesh stiffness",
+    "backlash bifurcation (healthy and cracked)",
+    "four-panel responses",
+    "labelled datasets (training, held-out)",
+    "classifiers (DBSCAN, HDBSCAN)",
+    "held-out evaluation",
+    "diagnosis of a healthy and a cracked simulated signal",
+    "measured-signal path (simulated recordings)",
+    "diagnosis of the recordings (model of healthy references)",
+    "the paper's scorecard",
+    "report",
+)
 
 
 @pytest.fixture(scope="module")
@@ -53,6 +67,27 @@ def test_last_line_names_the_report(demo: tuple[Path, list[str]]) -> None:
     assert (out / "report.html").is_file()
     stages = [line for line in lines if re.match(r"^\[\d+/\d+\] ", line)]
     assert len(stages) == 12  # progress: one header per stage
+    assert stages == [f"[{i}/12] {name}" for i, name in enumerate(STAGES, start=1)]
+    assert stages[-1] == "[12/12] report"
+    # run.json lists the same stages, and each stage's closing line shows its result and its
+    # wall time as recorded there, between its own header and the next
+    run = json.loads((out / "run.json").read_text(encoding="utf-8"))
+    assert [s["name"] for s in run["stages"]] == list(STAGES)
+    heads = [lines.index(h) for h in stages] + [len(lines)]
+    for k, s in enumerate(run["stages"]):
+        summary = f"    {s['name']}: {s['result']} ({s['seconds']:.1f} s)"
+        assert summary in lines[heads[k] : heads[k + 1]], summary
+    assert lines[-2] == f"demo finished in {run['total_seconds']:.1f} s"
+    # the report stage's counts are the report's: its figures and computed sections (all but
+    # the optional "Further figures" of RESULTS/figures/, which the demo does not make)
+    html = (out / "report.html").read_text(encoding="utf-8")
+    status = dict(re.findall(r'<section id="([^"]+)" data-status="([^"]+)">', html))
+    assert [k for k, v in status.items() if v != "computed"] == ["figures"]
+    computed = sum(v == "computed" for v in status.values())
+    assert computed >= len(COMPUTED) + 2  # with models and evaluation
+    assert run["stages"][-1]["result"] == (
+        f"{html.count('<img')} figures, {computed}/{len(status)} sections"
+    )
 
 
 def test_named_sections_hold_results(demo: tuple[Path, list[str]]) -> None:
