@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from gearfault.cli import main
@@ -15,6 +17,89 @@ from gearfault.reproduce.scorecard import VERDICTS, Scorecard, window_agreement
 from gearfault.simulator.sweep import BifurcationResult
 
 FIGURES = [f"fig{i:02d}" for i in range(5, 21)]
+
+
+def _matches(status: str, state: str, mesh_period: int, expected: str) -> bool:
+    """The expected-state vocabulary of MODEL_NOTES §6, written out here (not taken from
+    ``gearfault.reproduce.calibration.state_matches``): a failed run matches nothing."""
+    if status != "ok":
+        return False
+    periodic = state == "periodic"
+    return {
+        "periodic": periodic and mesh_period >= 1,
+        "period-1": periodic and mesh_period == 1,
+        "doubled": periodic and mesh_period >= 2 and mesh_period & (mesh_period - 1) == 0,
+        "regular": periodic,
+        "chaotic": state == "chaotic",
+        "irregular": not periodic,
+    }[expected]
+
+
+def _recount(path: Path, claim_id: str) -> tuple[float, dict[tuple[int, str], tuple[int, int]]]:
+    """Agreement of a window claim counted from the sweep's table: per stated window and crack
+    depth, (matching points, points in the window); the agreement is the mean fraction."""
+    frame = BifurcationResult.load(path).to_frame()
+    counts: dict[tuple[int, str], tuple[int, int]] = {}
+    for i, w in enumerate(CLAIMS[claim_id].windows):
+        for depth, rows in frame.groupby("crack_depth"):
+            expected = w.healthy if depth == 0.0 else w.cracked
+            inside = rows[(rows.value >= w.low) & (rows.value <= w.high)]
+            if expected is None or inside.empty:
+                continue
+            hits = sum(
+                _matches(r.status, r.state, int(r.mesh_period), expected)
+                for r in inside.itertuples()
+            )
+            counts[(i, f"{depth:g}")] = (hits, len(inside))
+    return float(np.mean([m / n for m, n in counts.values()])), counts
+
+
+WINDOW_SWEEPS = (
+    ("C6", "fig08_backlash_bifurcation"),
+    ("C9", "fig12_error_bifurcation"),
+    ("C10", "fig16_damping_bifurcation"),
+)
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    """(width, height) from the PNG signature and IHDR chunk."""
+    head = path.read_bytes()[:24]
+    assert head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR", path
+    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+
+
+def _svg_curves(svg: str, axes: str) -> tuple[dict[str, list[np.ndarray]], dict[str, str]]:
+    """The data curves of one axes of a matplotlib SVG, in data units of y: ``({stroke colour:
+    [(n, 2) array of x [px], y]}, {legend label: stroke colour})``.  y is mapped through the
+    y-tick marks and their labels."""
+    start = svg.index(f'<g id="{axes}">')
+    nxt = re.compile(r'<g id="axes_\d+">').search(svg, start + 10)
+    part = svg[start : nxt.start() if nxt else len(svg)]
+    ticks = []  # (label value, y [px]) of each y tick: its mark, then its label
+    for chunk in part.split('<g id="ytick_')[1:]:
+        mark = re.search(r'<use xlink:href="#m[0-9a-f]+" x="[-\d.]+" y="([-\d.]+)"', chunk)
+        label = re.search(r"<!-- (-?[\d.]+) -->", chunk)
+        assert mark is not None and label is not None
+        ticks.append((float(label.group(1)), float(mark.group(1))))
+    assert len(ticks) >= 2, "no y ticks"
+    (v0, y0), (v1, y1) = ticks[0], ticks[-1]
+    curves: dict[str, list[np.ndarray]] = {}
+    for m in re.finditer(r'<path d="([^"]+)" clip-path="[^"]+" style="([^"]+)"', part):
+        stroke = re.search(r"stroke: (#[0-9a-f]{6})", m.group(2))
+        xy = np.array(re.findall(r"[ML] ([-\d.]+) ([-\d.]+)", m.group(1)), dtype=float)
+        if stroke is None or len(xy) < 20:  # grid lines have 2 vertices
+            continue
+        xy[:, 1] = v0 + (xy[:, 1] - y0) * (v1 - v0) / (y1 - y0)
+        curves.setdefault(stroke.group(1), []).append(xy)
+    legend = {
+        m.group(2): m.group(1)
+        for m in re.finditer(
+            r'style="fill: none; stroke: (#[0-9a-f]{6});[^"]*"/>\s*</g>\s*<g id="text_\d+">'
+            r"\s*<!-- ([^>]+?) -->",
+            part[part.index('<g id="legend_') :],
+        )
+    }
+    return curves, legend
 
 
 @pytest.fixture(scope="module")
@@ -55,7 +140,45 @@ def test_quick_run_writes_every_figure_as_png_and_svg(quick_run: Path) -> None:
         assert {".png", ".svg"} <= suffixes, key
         for f in files:
             assert (quick_run / f).stat().st_size > 1000, f
+            if f.endswith(".png"):
+                width, height = _png_size(quick_run / f)
+                assert width > 200 and height > 100, (f, width, height)
+            if f.endswith(".svg"):
+                text = (quick_run / f).read_text(encoding="utf-8")
+                assert text.lstrip().startswith("<?xml") and text.rstrip().endswith("</svg>"), f
     assert any(f.endswith(".pdf") for f in index["figures"]["fig05"])
+    # Fig. 5: 11 x 6.5 in at 150 dpi
+    assert _png_size(quick_run / "fig05_stiffness.png") == (1650, 975)
+    # the drawn Fig. 5(a) against its source: the healthy curve (as the SVG draws it, in
+    # 1e8 N/m through the tick labels) has the mean of docs/notes/stiffness.md, 5.8946e8 N/m,
+    # and the minimum the scorecard's C1 reports; the q = 3 mm curve the C1 losses
+    svg = (quick_run / "fig05_stiffness.svg").read_text(encoding="utf-8")
+    curves, legend = _svg_curves(svg, "axes_1")
+    assert list(legend) == [
+        "healthy",
+        "q = 1 mm, ν = 20°",
+        "q = 2 mm, ν = 20°",
+        "q = 3 mm, ν = 20°",
+    ]
+    (healthy,) = curves[legend["healthy"]]
+    (cracked,) = curves[legend["q = 3 mm, ν = 20°"]]
+
+    def mean(xy: np.ndarray) -> float:  # over the pinion angle (uniform in x)
+        return 1e8 * float(np.trapezoid(xy[:, 1], xy[:, 0]) / (xy[-1, 0] - xy[0, 0]))
+
+    c1 = next(c for c in Scorecard.load(quick_run / "scorecard.json")["claims"] if c["id"] == "C1")
+    n = c1["numbers"]
+    assert mean(healthy) == pytest.approx(5.8946e8, rel=1e-4)
+    assert n["healthy_mean_N_per_m"] == pytest.approx(5.8946e8, rel=1e-4)
+    assert 1e8 * healthy[:, 1].min() == pytest.approx(n["healthy_min_N_per_m"], rel=1e-4)
+    assert 1 - mean(cracked) / mean(healthy) == pytest.approx(0.00629, abs=2e-5)
+    assert 1 - cracked[:, 1].min() / healthy[:, 1].min() == pytest.approx(
+        n["minimum_loss"][-1], rel=1e-3
+    )
+    assert n["minimum_loss"][-1] == pytest.approx(0.0545, abs=5e-5)  # reproduce.md, C1 row
+    # the x axis spans one pinion revolution: 0-360 deg
+    ticks_x = re.findall(r"<!-- (\d+) -->", svg[: svg.index('<g id="axes_2">')])
+    assert ticks_x[:8] == ["0", "50", "100", "150", "200", "250", "300", "350"]
 
 
 def test_scorecard_agreement_recomputes_from_the_saved_sweeps(quick_run: Path) -> None:
@@ -69,6 +192,28 @@ def test_scorecard_agreement_recomputes_from_the_saved_sweeps(quick_run: Path) -
         sweep = BifurcationResult.load(quick_run / f"{stem}.npz")
         again = window_agreement(sweep, CLAIMS[cid])["agreement"]
         assert again == pytest.approx(by_id[cid]["numbers"]["agreement"], abs=1e-12)
+    # counted independently, from each sweep's table and the stated windows
+    recount = {cid: _recount(quick_run / f"{stem}.npz", cid) for cid, stem in WINDOW_SWEEPS}
+    for cid, (agreement, counts) in recount.items():
+        assert agreement == pytest.approx(by_id[cid]["numbers"]["agreement"], abs=1e-12), cid
+        saved = {
+            (i, depth): (v["matched"], v["n"])
+            for i, w in enumerate(by_id[cid]["numbers"]["windows"])
+            for depth, v in w["per_depth"].items()
+        }
+        assert counts == saved, cid
+    # the quick run's values (16 backlash, 11 error, 13 damping values; q = 0 and 3 mm)
+    assert recount["C6"][1] == {
+        (0, "0"): (4, 4), (0, "0.003"): (4, 4),  # [0, 1.2e-5]: period-1 / revolution-periodic
+        (1, "0"): (2, 3), (1, "0.003"): (3, 3),  # [1.75, 2.8]e-5: healthy P26 at 2e-5
+        (2, "0"): (1, 2), (2, "0.003"): (0, 2),  # [2.9, 3.6]e-5: only the healthy P6 island
+        (3, "0"): (3, 3), (3, "0.003"): (3, 3),  # > 4.25e-5: chaos
+    }  # fmt: skip
+    assert recount["C6"][0] == pytest.approx(37 / 48, abs=1e-12)
+    assert recount["C9"][0] == pytest.approx(23 / 24, abs=1e-12)
+    assert recount["C10"][0] == pytest.approx(17 / 20, abs=1e-12)
+    verdicts = {c["id"]: c["verdict"] for c in data["claims"]}
+    assert [verdicts[c] for c in ("C6", "C9", "C10")] == ["partly", "reproduced", "reproduced"]
 
 
 def test_physical_facts_in_the_quick_scorecard(quick_run: Path) -> None:
@@ -107,6 +252,38 @@ def test_full_scorecard(tmp_path: Path) -> None:
     assert data["settings"]["crack_depths"] == [0.0, 0.001, 0.002, 0.003, 0.004]
     c6 = next(c for c in data["claims"] if c["id"] == "C6")
     assert 0.0 <= c6["numbers"]["agreement"] <= 1.0
+    # docs/notes/reproduce.md and README: 7 reproduced, C2 and C6 partly, C5 not
+    assert verdicts == {
+        "C1": "reproduced",
+        "C2": "partly",
+        "C3": "reproduced",
+        "C4": "reproduced",
+        "C5": "not reproduced",
+        "C6": "partly",
+        "C7": "reproduced",
+        "C8": "reproduced",
+        "C9": "reproduced",
+        "C10": "reproduced",
+    }
+    assert data["counts"] == {"reproduced": 7, "partly": 2, "not reproduced": 1}
+    by_id = {c["id"]: c for c in data["claims"]}
+    # measured agreements (0.7291, 0.9511, 0.8350), each also counted independently
+    for cid, stem, measured in (
+        ("C6", "fig08_backlash_bifurcation", 0.7291),
+        ("C9", "fig12_error_bifurcation", 0.9511),
+        ("C10", "fig16_damping_bifurcation", 0.8350),
+    ):
+        agreement = by_id[cid]["numbers"]["agreement"]
+        assert agreement == pytest.approx(measured, abs=0.01), cid
+        assert _recount(tmp_path / f"{stem}.npz", cid)[0] == pytest.approx(agreement, abs=1e-12)
+    # C6 per window at 5 depths: [0, 1.2e-5] 25/25 everywhere, > 4.25e-5 15/15 everywhere
+    counts = _recount(tmp_path / "fig08_backlash_bifurcation.npz", "C6")[1]
+    for depth in ("0", "0.001", "0.002", "0.003", "0.004"):
+        assert counts[(0, depth)] == (25, 25) and counts[(3, depth)] == (15, 15), depth
+    # C1 from the stiffness tables: losses of docs/notes/reproduce.md (C1 row)
+    c1 = by_id["C1"]["numbers"]
+    assert c1["mean_loss"] == pytest.approx([0.00138, 0.00343, 0.00629], abs=1e-5)
+    assert c1["minimum_loss"] == pytest.approx([0.0119, 0.0297, 0.0545], abs=1e-4)
 
 
 @pytest.mark.slow
@@ -131,4 +308,36 @@ def test_quick_calibration_picks_its_best_verified_candidate(tmp_path: Path) -> 
     for c in data["verified"]:
         assert 0.0 <= c["scores"]["total"] <= 1.0
         assert not math.isnan(c["scores"]["total"])
+    # every candidate's scores recounted from its saved probe outcomes: per claim the fraction
+    # of probe runs (healthy and cracked) in the stated state, the total their mean
+    for c in data["verified"]:
+        hits: dict[str, list[bool]] = {}
+        for o in c["outcomes"]:
+            for side in ("healthy", "cracked"):
+                expected = o[f"expected_{side}"]
+                if expected is None:
+                    continue
+                run = o[side]
+                ok = "ok" if run.get("state", "failed") != "failed" else "failed"
+                hits.setdefault(o["claim"], []).append(
+                    _matches(ok, run.get("state"), int(run.get("mesh_period") or 0), expected)
+                )
+        scores = {k: sum(v) / len(v) for k, v in hits.items()}
+        assert set(scores) == {"C6", "C7", "C8", "C9", "C10"}
+        for k, v in scores.items():
+            assert c["scores"][k] == pytest.approx(v, abs=1e-12), (c["label"], k)
+        assert c["scores"]["total"] == pytest.approx(np.mean(list(scores.values())), abs=1e-12)
+    # the quick search picks the defaults of gearfault.assumptions (docs/notes/reproduce.md;
+    # tests/test_params.py checks those against the assumptions one by one)
+    from gearfault.reproduce.pipeline import defaults_from_assumptions
+
+    chosen = data["chosen"]
+    assert chosen["defaults"] == defaults_from_assumptions().as_dict()
+    # measured quick scores: chosen 0.89, the two key-value baselines 0.52 and 0.225
+    assert chosen["label"] == "search rank 1"
+    assert chosen["scores"] == pytest.approx(
+        {"C6": 0.75, "C7": 1.0, "C8": 1.0, "C9": 1.0, "C10": 0.7, "total": 0.89}, abs=1e-12
+    )
+    baselines = sorted(c["scores"]["total"] for c in data["verified"] if c["stage"] == "baseline")
+    assert baselines == pytest.approx([0.225, 0.52], abs=1e-12)
     assert "| candidate |" in (tmp_path / "calibration.md").read_text(encoding="utf-8")
