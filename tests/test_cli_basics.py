@@ -6,7 +6,7 @@ import ast
 import subprocess
 import sys
 
-from gearfault.cli import main
+from gearfault.cli import join_negative_values, main
 from gearfault.config import load_config
 
 
@@ -120,3 +120,25 @@ def test_assumptions_lists_every_default(capsys):
         "INERTIA_MODEL = 'solid disc of pitch radius'",
     ):
         assert line in lines
+
+
+def test_negative_exponent_value_reads_as_the_flags_value(tmp_path):
+    assert join_negative_values(["sim", "--mean-error", "-1e-5", "--backlash", "2e-5"]) == [
+        "sim",
+        "--mean-error=-1e-5",
+        "--backlash",
+        "2e-5",
+    ]
+    # not after "=", a short option or the end of the options, and not a plain word
+    for argv in (
+        ["--mean-error=-1e-5", "-2E+3"],
+        ["-o", "-1e-3"],
+        ["--", "-1e-3"],
+        ["--out", "-x"],
+        ["--out", "-1e"],
+    ):
+        assert join_negative_values(argv) == argv
+    # through the command: the value lands in the written configuration, in metres
+    out = tmp_path / "c.toml"
+    assert main(["config", "--out", str(out), "--mean-error", "-2.5e-6"]) == 0
+    assert load_config(out).operating.mean_error == -2.5e-6

@@ -14,12 +14,13 @@ import argparse
 import importlib
 import os
 import pkgutil
+import re
 import sys
 from collections.abc import Sequence
 from types import ModuleType
 from typing import NoReturn
 
-__all__ = ["main"]
+__all__ = ["join_negative_values", "main"]
 
 
 class CliError(Exception):
@@ -29,6 +30,29 @@ class CliError(Exception):
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:  # one line, exit 2
         raise CliError(f"{self.prog}: {message}")
+
+
+# a negative number in exponent form ("-1e-3"), which argparse before Python 3.14 takes for an
+# unknown option; its own negative-number pattern only knows "-1" and "-0.001"
+_NEGATIVE_EXPONENT_NUMBER = re.compile(r"^-(?:\d+\.?\d*|\.\d+)[eE][-+]?\d+$")
+
+
+def join_negative_values(argv: Sequence[str]) -> list[str]:
+    """``["--flag", "-1e-3"]`` as ``["--flag=-1e-3"]``, so that argparse reads a negative
+    exponent-form value as the value of the long option before it."""
+    out: list[str] = []
+    for token in argv:
+        prev = out[-1] if out else ""
+        if (
+            _NEGATIVE_EXPONENT_NUMBER.match(token)
+            and prev.startswith("--")
+            and "=" not in prev
+            and "--" not in out  # nor after the end of the options
+        ):
+            out[-1] = f"{prev}={token}"
+        else:
+            out.append(token)
+    return out
 
 
 def _command_modules() -> list[ModuleType]:
@@ -63,7 +87,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``gearfault`` console script; returns the exit code."""
     try:
         parser = build_parser()
-        args = parser.parse_args(argv)
+        args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
         if not getattr(args, "_run", None):
             parser.print_help(sys.stderr)
             return 2

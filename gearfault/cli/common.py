@@ -114,12 +114,7 @@ def add_operating_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--torque", type=float, metavar="NM", help="input torque [N·m]")
     g.add_argument("--backlash", type=float, metavar="M", help="half backlash b [m]")
     g.add_argument("--error-amplitude", type=float, metavar="M", help="error amplitude er₁ [m]")
-    g.add_argument(
-        "--mean-error",
-        type=float,
-        metavar="M",
-        help="mean error e₀ [m]; a negative one in exponent form as --mean-error=-1e-5",
-    )
+    g.add_argument("--mean-error", type=float, metavar="M", help="mean error e₀ [m]")
     g.add_argument("--damping-ratio", type=float, metavar="Z", help="mesh damping ratio ζ_m")
     g.add_argument("--bearing-damping-ratio", type=float, metavar="Z", help="bearing damping ζ_b")
 
