@@ -156,11 +156,11 @@ class Gear:
     youngs_modulus : float
         Young's modulus E [Pa].
     poisson_ratio : float
-        Poisson's ratio ν, in (0, 0.5).
+        Poisson's ratio ν [dimensionless], in (0, 0.5).
     addendum_coefficient, dedendum_coefficient : float
-        h_a* and h_f* in units of m_n.
+        h_a* and h_f* in units of m_n [dimensionless].
     profile_shift : float
-        Profile shift coefficient x (units of m_n).
+        Profile shift coefficient x (units of m_n) [dimensionless].
     moment_of_inertia : float or None
         Polar moment of inertia about the axis [kg·m²]; ``None`` means a solid disc of the pitch
         radius (:data:`gearfault.assumptions.INERTIA_MODEL`).
@@ -398,9 +398,9 @@ class Operating:
     error_phase : float
         Its phase φ₁ [rad].
     mesh_damping_ratio : float
-        ζ_m of Eq. (5), in [0, 1).
+        ζ_m of Eq. (5) [dimensionless], in [0, 1).
     bearing_damping_ratio : float
-        ζ_b: each support damper is c = 2 ζ_b √(k m), in [0, 1).
+        ζ_b [dimensionless]: each support damper is c = 2 ζ_b √(k m), in [0, 1).
     """
 
     speed: float = A.SPEED.value

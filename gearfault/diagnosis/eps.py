@@ -25,7 +25,8 @@ FloatArray = NDArray[np.float64]
 
 
 def k_distances(points: FloatArray, min_samples: int, metric: str = "euclidean") -> FloatArray:
-    """Ascending distances of every point to its (min_samples − 1)-th nearest other point.
+    """Ascending distances [unit of ``points``] of every point to its (min_samples − 1)-th
+    nearest other point.
 
     ``min_samples`` counts the point itself (scikit-learn's DBSCAN convention): a point is a
     core point at radius Eps exactly when its value here is ≤ Eps.  With fewer than
@@ -102,15 +103,15 @@ class EpsSearch:
     name : str
         Which radius ("eps", "noise_eps", …).
     knee : float
-        Centre of the grid.
+        Centre of the grid [distance units].
     candidates : tuple of float
-        The radii tried.
+        The radii tried [distance units].
     criterion : tuple of float
         The criterion per candidate (its meaning in ``criterion_name``).
     false_alarm : tuple of float
         Training false-alarm share per candidate.
     chosen : float
-        The selected radius.
+        The selected radius [distance units].
     criterion_name : str
         What was optimised.
     """

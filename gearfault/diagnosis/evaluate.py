@@ -177,7 +177,7 @@ def load_sections(path: str | Path, section: str = "mesh") -> SectionData:
 
 
 def add_measurement_noise(data: SectionData, snr_db: float, seed: int = 0) -> SectionData:
-    """Add white Gaussian noise to every section point at ``snr_db``.
+    """Add white Gaussian noise to every section point at ``snr_db`` [dB].
 
     σ per coordinate and run = the coordinate's vibration RMS / 10^(SNR/20), the RMS being that
     of a sinusoid of the run's phase-plane amplitude A (A/√2 for the position, ω̂A/√2 for the

@@ -95,6 +95,13 @@ def estimate_rate(sections: list[FloatArray]) -> float:
 def phase_plane_scale(points: FloatArray, rate: float) -> tuple[FloatArray, FloatArray]:
     """Centre and per-coordinate scale of a (position, velocity) section.
 
+    Parameters
+    ----------
+    points : ndarray, shape (n, 2)
+        Section points [m, m/s].
+    rate : float
+        ω̂ [rad/s].
+
     Returns
     -------
     centre : ndarray, shape (2,)
@@ -117,7 +124,8 @@ def phase_plane_scale(points: FloatArray, rate: float) -> tuple[FloatArray, Floa
 
 
 def section_robust_scale(points: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Centre (medians) and robust spread per coordinate, floored (see module docstring)."""
+    """Centre (medians) and robust spread per coordinate [coordinate units], floored (see
+    module docstring)."""
     centre = np.median(points, axis=0)
     spread = robust_spread(points)
     floor = FIXED_POINT_TOLERANCE * np.abs(centre)
@@ -172,7 +180,10 @@ class GlobalScale:
 
 
 def global_scale(points: FloatArray, scaling: str) -> GlobalScale:
-    """Learn the training map: ``global-robust`` (median, IQR/1.349 floored) or ``none``."""
+    """Learn the training map: ``global-robust`` (median, IQR/1.349 floored) or ``none``.
+
+    ``points`` (n, d) are the training points [coordinate units].
+    """
     d = points.shape[1]
     if scaling == "none":
         return GlobalScale(np.zeros(d), np.ones(d))

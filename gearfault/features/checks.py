@@ -139,7 +139,7 @@ def check_enough_revolutions(
     n_samples : int
         Samples in the signal.
     period_samples : float
-        Samples per revolution (fs / shaft frequency).
+        Samples per revolution (fs / shaft frequency) [samples].
     min_revolutions : int
         Fewest whole revolutions accepted.
     name : str

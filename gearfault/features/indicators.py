@@ -117,17 +117,18 @@ def peak_to_peak(x: ArrayLike) -> float:
 
 
 def crest_factor(x: ArrayLike) -> float:
-    """Crest factor ``max|xᵢ| / RMS`` (√2 for a sine; Lebold et al. 2000)."""
+    """Crest factor ``max|xᵢ| / RMS`` [dimensionless] (√2 for a sine; Lebold et al. 2000)."""
     sig = as_signal(x, "signal")
     return float(np.max(np.abs(sig)) / np.sqrt(np.mean(sig * sig)))
 
 
 def normalized_moment(x: ArrayLike, order: int, *, reference_scale: float | None = None) -> float:
-    """``N^{k/2−1} Σ (xᵢ − x̄)^k / (Σ (xᵢ − x̄)²)^{k/2}`` = ``m_k / m₂^{k/2}``.
+    """``N^{k/2−1} Σ (xᵢ − x̄)^k / (Σ (xᵢ − x̄)²)^{k/2}`` = ``m_k / m₂^{k/2}`` [dimensionless].
 
     ``order`` k = 4 is the kurtosis, 6 and 8 give M6A and M8A on a difference signal.  Returns
-    ``nan`` when the variance is below 1e-24 of ``reference_scale²`` (default: the signal's
-    own mean square; pass a parent signal's scale for derived signals).
+    ``nan`` when the variance is below 1e-24 of ``reference_scale²`` (``reference_scale`` [unit
+    of x]; default: the signal's own mean square; pass a parent signal's scale for derived
+    signals).
     """
     k = check_int("", "order", order, 2)
     d = _raw(x, "signal")
@@ -142,7 +143,7 @@ def normalized_moment(x: ArrayLike, order: int, *, reference_scale: float | None
 def kurtosis(x: ArrayLike) -> float:
     """Kurtosis ``N Σ (xᵢ − x̄)⁴ / (Σ (xᵢ − x̄)²)²`` (not excess: Gaussian 3, sine 1.5).
 
-    Reference: Lebold et al. (2000); the fourth normalized moment.
+    Reference: Lebold et al. (2000); the fourth normalized moment [dimensionless].
     """
     return normalized_moment(as_signal(x, "signal"), 4)
 
@@ -150,7 +151,7 @@ def kurtosis(x: ArrayLike) -> float:
 def fm0(
     tsa: SynchronousAverage | ArrayLike, teeth: int, *, mesh_harmonics: int | None = None
 ) -> float:
-    """Zero-order figure of merit ``FM0 = PP / Σ_{h=1}^{H} A_h``.
+    """Zero-order figure of merit ``FM0 = PP / Σ_{h=1}^{H} A_h`` [dimensionless].
 
     Peak-to-peak of the synchronous average over the sum of the amplitudes of the mesh
     harmonics h·z (all below the order Nyquist by default).  A pure mesh tone gives 2.
@@ -173,11 +174,11 @@ def fm0(
 
 
 def fm4(difference: ArrayLike, *, reference_scale: float | None = None) -> float:
-    """Figure of merit 4: kurtosis of the difference signal.
+    """Figure of merit 4: kurtosis of the difference signal [dimensionless].
 
     ``FM4 = N Σ (dᵢ − d̄)⁴ / (Σ (dᵢ − d̄)²)²``; ≈ 3 for a healthy gear (Gaussian residue),
     larger when one or a few teeth stand out.  Reference: Stewart (1977); Lebold et al. (2000).
-    ``reference_scale``: RMS of the parent TSA, for the zero test (see
+    ``reference_scale``: RMS of the parent TSA [unit of the signal], for the zero test (see
     :func:`normalized_moment`).
     """
     return normalized_moment(difference, 4, reference_scale=reference_scale)
@@ -186,9 +187,10 @@ def fm4(difference: ArrayLike, *, reference_scale: float | None = None) -> float
 def m6a(difference: ArrayLike, *, reference_scale: float | None = None) -> float:
     """M6A: sixth normalized moment of the difference signal, ``N² Σ d̃⁶ / (Σ d̃²)³``.
 
-    15 for Gaussian noise, 2.5 for a sine.  Reference: Martin, H.R. (1989), "Statistical
-    moment analysis as a means of surface damage detection", Proc. 7th International Modal
-    Analysis Conference; Lebold et al. (2000).
+    15 for Gaussian noise, 2.5 for a sine [dimensionless].  Reference: Martin, H.R. (1989),
+    "Statistical moment analysis as a means of surface damage detection", Proc. 7th
+    International Modal Analysis Conference; Lebold et al. (2000).  ``reference_scale`` [unit of
+    the signal]: as in :func:`fm4`.
     """
     return normalized_moment(difference, 6, reference_scale=reference_scale)
 
@@ -196,7 +198,8 @@ def m6a(difference: ArrayLike, *, reference_scale: float | None = None) -> float
 def m8a(difference: ArrayLike, *, reference_scale: float | None = None) -> float:
     """M8A: eighth normalized moment of the difference signal, ``N³ Σ d̃⁸ / (Σ d̃²)⁴``.
 
-    105 for Gaussian noise, 35/8 for a sine.  Reference: Martin (1989); Lebold et al. (2000).
+    105 for Gaussian noise, 35/8 for a sine [dimensionless].  Reference: Martin (1989); Lebold
+    et al. (2000).  ``reference_scale`` [unit of the signal]: as in :func:`fm4`.
     """
     return normalized_moment(difference, 8, reference_scale=reference_scale)
 
@@ -226,17 +229,19 @@ def na4(
 
     ``NA4 = N Σ (rᵢ − r̄)⁴ / [(1/M) Σ_{j=1}^{M} Σ_i (r_ij − r̄_j)²]²``, where the M records are
     the current one and the earlier records of the same run (``previous_variances``: their
-    residual variances ``(1/N) Σ (r − r̄)²``).  With no earlier records NA4 is the kurtosis of
-    the residual.  Reference: Zakrajsek, Townsend & Decker (1993), "An analysis of gear fault
-    detection methods as applied to pitting fatigue failure data", NASA TM-105950; Lebold
-    et al. (2000).
+    residual variances ``(1/N) Σ (r − r̄)²`` [unit of the signal, squared]).  With no earlier
+    records NA4 is the kurtosis of the residual [dimensionless].  Reference: Zakrajsek,
+    Townsend & Decker (1993), "An analysis of gear fault detection methods as applied to
+    pitting fatigue failure data", NASA TM-105950; Lebold et al. (2000).  ``reference_scale``
+    [unit of the signal]: as in :func:`fm4`.
     """
     r = _raw(residual, "residual")
     return _ensemble_kurtosis(r, previous_variances, reference_scale)
 
 
 def envelope(x: ArrayLike) -> NDArray[np.float64]:
-    """Magnitude of the analytic signal (Hilbert transform) of one averaged revolution.
+    """Magnitude of the analytic signal (Hilbert transform) of one averaged revolution [unit of
+    x].
 
     The revolution is periodic, so the FFT-based Hilbert transform is exact here.
     """
@@ -258,8 +263,10 @@ def nb4(
     The band is orders ``z ± half_band`` (default ±⌊(z−1)/2⌋, every sideband nearer this mesh
     harmonic than the next; :data:`gearfault.assumptions.FEATURE_NB4_HALF_BAND`); the envelope
     is the magnitude of its analytic signal.  An amplitude-modulated mesh tone
-    ``(1 + μ cos θ) cos zθ`` gives 1.5 for any μ (its envelope is a sine plus a constant).
-    Reference: Zakrajsek, Townsend & Decker (1993); Lebold et al. (2000).
+    ``(1 + μ cos θ) cos zθ`` gives 1.5 for any μ (its envelope is a sine plus a constant)
+    [dimensionless].  ``previous_variances`` [unit of the signal, squared]: as in :func:`na4`,
+    for the earlier envelopes.  Reference: Zakrajsek, Townsend & Decker (1993); Lebold et al.
+    (2000).
     """
     avg = _avg(tsa)
     z = check_teeth(teeth)
@@ -270,7 +277,7 @@ def nb4(
 
 
 def energy_ratio(difference: ArrayLike, regular: ArrayLike) -> float:
-    """Energy ratio ``ER = RMS(d) / RMS(regular)``.
+    """Energy ratio ``ER = RMS(d) / RMS(regular)`` [dimensionless].
 
     Reference: Swansson, N.S. (1980), "Application of vibration signal analysis techniques to
     signal monitoring", Conference on Friction and Wear in Engineering, Institution of

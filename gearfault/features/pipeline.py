@@ -85,7 +85,8 @@ class RevolutionSource:
     pulses_per_revolution : int
         Tachometer pulses per revolution.
     threshold : float, optional
-        Tachometer trigger level; default mid-range of the channel.
+        Tachometer trigger level [unit of the tachometer channel]; default mid-range of the
+        channel.
     min_period, max_period : float, optional
         Search range [samples] for ``"estimate"``; ``min_period`` defaults to ``2 · teeth``
         (a revolution holds ``teeth`` mesh periods of at least 2 samples each), which keeps
@@ -93,7 +94,8 @@ class RevolutionSource:
     estimate_samples : int
         Samples used for ``"estimate"`` (from the start of the record, first chosen channel).
     start : float
-        Sample position of the first revolution start for ``"speed"``/``"period"``.
+        Sample position of the first revolution start for ``"speed"``/``"period"``
+        [samples].
     """
 
     kind: str
@@ -266,7 +268,7 @@ def window_features(
     channels : sequence of str, optional
         Column names (default ``"0"``, ``"1"``, …).
     tachometer : array_like, optional
-        The tachometer samples, same length as ``data``.
+        The tachometer samples [any unit], same length as ``data``.
     samples_per_revolution : int, optional
         TSA length (default: floor of the period).
     **indicator_kw

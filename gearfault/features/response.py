@@ -49,13 +49,13 @@ def response_signal(
     Returns
     -------
     samples : ndarray
-        The signal.
+        The signal [m, m/s or m/s², as ``derivative``].
     fs : float
         Sampling rate [Hz].
     shaft_frequency : float
         Pinion rotation frequency [Hz].
     start : float
-        Sample position of the first whole pinion revolution.
+        Sample position of the first whole pinion revolution [samples].
     """
     check_choice("", "quantity", quantity, _QUANTITIES)
     order = check_int("", "derivative", derivative, 0, 2)

@@ -46,7 +46,8 @@ def _avg(tsa: SynchronousAverage | ArrayLike) -> NDArray[np.float64]:
 
 
 def order_amplitudes(tsa: SynchronousAverage | ArrayLike) -> NDArray[np.float64]:
-    """Peak amplitude of every shaft order 0 … N/2 of an averaged revolution.
+    """Peak amplitude [unit of the signal] of every shaft order 0 … N/2 of an averaged
+    revolution [any unit].
 
     ``a_k = 2 |X_k| / N`` (``|X_0|/N`` at DC and at the Nyquist order), so a component
     ``A cos(kθ + φ)`` reads ``A`` at order k exactly.
@@ -115,7 +116,7 @@ def sideband_amplitudes(
 def sideband_level_factor(
     tsa: SynchronousAverage | ArrayLike, teeth: int, *, sideband_spacing: int = 1
 ) -> float:
-    """Sideband level factor: ``SLF = (SB₋₁ + SB₊₁) / σ_TSA``.
+    """Sideband level factor: ``SLF = (SB₋₁ + SB₊₁) / σ_TSA`` [dimensionless].
 
     The sum of the two first-order sideband amplitudes about the fundamental mesh order,
     divided by the standard deviation of the synchronous average.  Reference: Lebold,
@@ -152,7 +153,7 @@ def sideband_energy_ratio(
     sidebands: int = 3,
     sideband_spacing: int = 1,
 ) -> float:
-    """Sideband energy ratio: ``SER = Σ_{m=±1…±M} SB_m / A_mesh``.
+    """Sideband energy ratio: ``SER = Σ_{m=±1…±M} SB_m / A_mesh`` [dimensionless].
 
     The summed amplitudes of the M sidebands on each side of a mesh harmonic (M = 3: six
     sidebands) divided by the amplitude of that harmonic.  Reference: Hanna, Hatch, Kalb, Weiss

@@ -571,7 +571,10 @@ def read_recording(
 def recording_from_array(
     data: Any, fs: float | None = None, channels: Sequence[str] | None = None
 ) -> Recording:
-    """Wrap an in-memory array (samples × channels, or 1-D) as a validated :class:`Recording`."""
+    """Wrap an in-memory array (samples × channels, or 1-D) as a validated :class:`Recording`.
+
+    ``data`` [any unit]; ``fs`` is the sampling rate [Hz], if known.
+    """
     arr = as_signal(data, "data", allow_2d=True)
     arr2 = arr.reshape(arr.shape[0], -1)
     names = tuple(channels) if channels is not None else tuple(str(i) for i in range(arr2.shape[1]))

@@ -149,7 +149,8 @@ def order_spectrum(
     samples_per_revolution: int | None = None,
     window: str = "hann",
 ) -> Spectrum:
-    """Amplitude spectrum against shaft order of the angularly resampled signal.
+    """Amplitude spectrum [unit of ``x``] against shaft order [orders] of the angularly
+    resampled signal ``x`` [any unit].
 
     The signal is resampled at uniform shaft angles over every whole revolution of ``marks``
     (:func:`gearfault.features.tsa.angular_resample`), so the order resolution is
@@ -163,7 +164,8 @@ def order_spectrum(
 
 
 def tsa_order_spectrum(average: ArrayLike) -> Spectrum:
-    """Amplitude spectrum of one averaged revolution: bin k is shaft order k, exactly.
+    """Amplitude spectrum [unit of ``average``] of one averaged revolution [any unit]: bin k is
+    shaft order k, exactly.
 
     No window is needed: every component of a synchronous average completes a whole number of
     cycles per revolution.

@@ -52,7 +52,8 @@ class RevolutionMarks:
     Attributes
     ----------
     positions : ndarray, shape (n_pulses,)
-        Fractional sample indices (0 = first sample) of successive pulses, strictly increasing.
+        Fractional sample indices (0 = first sample) of successive pulses, strictly increasing
+        [samples].
     pulses_per_revolution : int
         Pulses per shaft revolution (1 for a once-per-revolution key phasor).
     source : str
@@ -131,7 +132,8 @@ def marks_from_speed(
 ) -> RevolutionMarks:
     """Revolutions of a constant shaft frequency ``shaft_frequency`` [Hz] sampled at ``fs`` [Hz].
 
-    ``start`` is the sample position of the first revolution start (a phase reference).
+    ``start`` is the sample position of the first revolution start (a phase reference)
+    [samples].
     """
     fs = check_sampling_rate(fs)
     f_r = check_shaft_frequency(shaft_frequency, fs)
@@ -169,8 +171,9 @@ class PulseDetector:
     def for_range(
         cls, lo: float, hi: float, *, threshold: float | None = None, hysteresis: float = 0.1
     ) -> PulseDetector:
-        """A detector for a channel spanning ``[lo, hi]``: default threshold mid-range,
-        band ``hysteresis · (hi − lo)``."""
+        """A detector for a channel spanning ``[lo, hi]`` [unit of the channel]: default
+        threshold [unit of the channel] mid-range, band ``hysteresis · (hi − lo)``
+        (``hysteresis`` a fraction of the span [dimensionless])."""
         hys = check_range("", "hysteresis", hysteresis, 0.0, 0.5, hi_open=True)
         thr = (
             0.5 * (lo + hi)
@@ -310,6 +313,18 @@ def autocorrelation(x: ArrayLike, max_lag: int | None = None) -> NDArray[np.floa
     ``r[τ] = (1/(n−τ)) Σ x̃ₙ x̃ₙ₊τ / ((1/n) Σ x̃ₙ²)`` with ``x̃`` the mean-removed signal,
     computed by FFT (zero-padded, so not circular).  A 2-D input (samples × channels) gives the
     mean of the channels' normalized autocorrelations.
+
+    Parameters
+    ----------
+    x : array_like, shape (n,) or (n, channels)
+        The signal [any unit].
+    max_lag : int, optional
+        Largest lag [samples]; default n − 1.
+
+    Returns
+    -------
+    ndarray, shape (max_lag + 1,)
+        ``r[τ]`` [dimensionless].
     """
     arr = as_signal(x, "signal", allow_2d=True)
     arr2 = arr.reshape(arr.shape[0], -1)

@@ -99,8 +99,8 @@ def angular_resample(
     Returns
     -------
     ndarray, shape (marks.n_revolutions, samples_per_revolution)
-        Row k, column j: the signal at angle (k + j / samples_per_revolution) revolutions after
-        the first pulse.
+        Row k, column j: the signal [unit of ``x``] at angle (k + j / samples_per_revolution)
+        revolutions after the first pulse.
     """
     from scipy.interpolate import PchipInterpolator, make_interp_spline
 
@@ -234,6 +234,13 @@ def regular_signal(
 
     Definition: Lebold et al. (2000), "regular meshing components" (the signal the energy
     ratio divides by); Stewart (1977) for the mesh-harmonic content.
+
+    Parameters
+    ----------
+    tsa : SynchronousAverage or array_like, shape (N,)
+        The averaged revolution [any unit; the output has the same unit].
+    teeth, mesh_harmonics, shaft_harmonics
+        As in :func:`order_bins`.
     """
     avg = _tsa_array(tsa)
     orders = order_bins(
@@ -252,6 +259,13 @@ def residual_signal(
     """The residual signal: TSA minus its mean, shaft orders 1…S and mesh harmonics.
 
     Definition: Zakrajsek, Townsend & Decker (1993), the input of NA4; Lebold et al. (2000).
+
+    Parameters
+    ----------
+    tsa : SynchronousAverage or array_like, shape (N,)
+        The averaged revolution [any unit; the output has the same unit].
+    teeth, mesh_harmonics, shaft_harmonics
+        As in :func:`order_bins`.
     """
     avg = _tsa_array(tsa)
     return (
@@ -275,6 +289,13 @@ def difference_signal(
     Definition: Stewart (1977) for FM4; Lebold et al. (2000) ("the synchronous averaged signal
     with the regular meshing components — shaft and mesh harmonics and their first-order
     sidebands — removed").
+
+    Parameters
+    ----------
+    tsa : SynchronousAverage or array_like, shape (N,)
+        The averaged revolution [any unit; the output has the same unit].
+    teeth, mesh_harmonics, shaft_harmonics, sidebands, sideband_spacing
+        As in :func:`order_bins`.
     """
     avg = _tsa_array(tsa)
     orders = order_bins(
@@ -297,7 +318,15 @@ def derived_signals(
     sidebands: int = 1,
     sideband_spacing: int = 1,
 ) -> dict[str, NDArray[np.float64]]:
-    """``{"regular", "residual", "difference"}`` of a TSA in one call (see each function)."""
+    """``{"regular", "residual", "difference"}`` of a TSA in one call (see each function).
+
+    Parameters
+    ----------
+    tsa : SynchronousAverage or array_like, shape (N,)
+        The averaged revolution [any unit; the output has the same unit].
+    teeth, mesh_harmonics, shaft_harmonics, sidebands, sideband_spacing
+        As in :func:`order_bins`.
+    """
     avg = _tsa_array(tsa)
     mh, sh = mesh_harmonics, shaft_harmonics
     return {
@@ -320,6 +349,13 @@ def band_signal(
     """The TSA band-passed to orders ``centre_order ± half_width`` (an ideal order-domain filter).
 
     Used for NB4 (Zakrajsek et al. 1993: band-pass about the primary mesh frequency).
+
+    Parameters
+    ----------
+    tsa : SynchronousAverage or array_like, shape (N,)
+        The averaged revolution [any unit; the output has the same unit].
+    centre_order, half_width : int
+        Centre and half-width of the pass band [orders].
     """
     avg = _tsa_array(tsa)
     nyq = avg.size // 2

@@ -39,13 +39,13 @@ def amplitude_spectrum(signal: np.ndarray, sample_interval: float) -> tuple[np.n
     Parameters
     ----------
     signal : ndarray, shape (n,)
-        Uniformly sampled signal.
+        Uniformly sampled signal [any unit].
     sample_interval : float
         Sampling interval [s].
 
     Returns
     -------
-    frequency [Hz], amplitude
+    frequency [Hz], amplitude [unit of ``signal``]
         A sinusoid of amplitude A whose frequency falls on a bin reads A.
     """
     y = np.asarray(signal, dtype=np.float64)

@@ -159,7 +159,7 @@ def plot_stiffness(
     x_axis : {"degrees", "mesh_periods"}
         Pinion angle unit of the x axis.
     window : (float, float) or None
-        x-axis limits in the chosen unit.
+        x-axis limits in the chosen unit [deg or mesh periods, as ``x_axis``].
     extra_formats : sequence of str
         Further formats saved next to ``path`` (default SVG).
 

@@ -73,7 +73,7 @@ def browser_figure_check(
     path : path
         The HTML report.
     timeout : float
-        Seconds before the browser is abandoned.
+        Seconds before the browser is abandoned [s].
     browser : str, optional
         Executable (default :func:`find_browser`).
 

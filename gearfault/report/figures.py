@@ -85,7 +85,7 @@ def labelled_sections_png(
     x_label, y_label : str
         Axis labels (with their units).
     x_factor, y_factor : float
-        SI value × factor is plotted (default µm and mm/s).
+        SI value × factor is plotted (default µm and mm/s) [display unit per SI unit].
     """
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D

@@ -441,7 +441,7 @@ def state_windows(points: Sequence[Any], factor: float = 1.0) -> list[dict[str, 
     points : sequence of SweepPoint
         One branch, ordered by value.
     factor : float
-        Display factor of the values (SI × factor).
+        Display factor of the values (SI × factor) [display unit per SI unit].
 
     Returns
     -------

@@ -128,7 +128,7 @@ class DefaultSet:
     input_torque : float
         T₁ [N·m], every sweep.
     bearing_damping_ratio : float
-        ζ_b, every sweep.
+        ζ_b [dimensionless], every sweep.
     held : mapping of str to tuple of (str, float)
         For each swept parameter ("backlash", "error_amplitude", "mesh_damping_ratio"), the
         values of the two fields held during that sweep [SI], e.g.
@@ -146,7 +146,11 @@ class DefaultSet:
         bearing_damping_ratio: float,
         held: Mapping[str, Mapping[str, float]],
     ) -> DefaultSet:
-        """From plain mappings ``{sweep: {field: value}}`` (missing sweeps: key values)."""
+        """From plain mappings ``{sweep: {field: value}}`` (missing sweeps: key values).
+
+        ``input_torque`` is T₁ [N·m], ``bearing_damping_ratio`` ζ_b [dimensionless] and the
+        held values are [SI].
+        """
         rows = []
         for sweep, fields in SWEEP_HELD.items():
             given = dict(held.get(sweep, {}))
@@ -203,9 +207,9 @@ class SearchSpace:
     Attributes
     ----------
     input_torque, bearing_damping_ratio : tuple of float
-        Global grid (every combination).
+        Global grid (every combination): T₁ [N·m] and ζ_b [dimensionless].
     held : mapping sweep → (grid of the first held field, grid of the second)
-        See :data:`SWEEP_HELD` for the field order.
+        See :data:`SWEEP_HELD` for the field order [SI].
     """
 
     input_torque: tuple[float, ...]

@@ -91,7 +91,7 @@ class Window:
                 )
 
     def contains(self, value: float) -> bool:
-        """Whether ``value`` lies in the closed window."""
+        """Whether ``value`` [the swept parameter's SI unit] lies in the closed window."""
         return self.low <= value <= self.high
 
 

@@ -56,8 +56,16 @@ def _depth_label(depth: float) -> str:
 
 
 def _axis(parameter: str) -> tuple[str, float]:
-    name, factor, unit = _PARAMETER_AXIS.get(parameter, (parameter, 1.0, "SI"))
-    return f"{name} [{unit}]", factor
+    if parameter in _PARAMETER_AXIS:
+        name, factor, unit = _PARAMETER_AXIS[parameter]
+        return f"{name} [{unit}]", factor
+    from gearfault.simulator.sweep import parameter_unit
+
+    try:  # any other sweepable parameter is drawn in SI: name its SI unit
+        unit = parameter_unit(parameter) or "–"
+    except ValueError:
+        unit = "SI"
+    return f"{parameter} [{unit}]", 1.0
 
 
 def _scatter_branch(ax: Any, sweep: Any, depth: float, colour: str, factor: float) -> int:

@@ -290,7 +290,8 @@ class RunProducts:
     mesh_clean, revolution_clean : ndarray, shape (n, 2)
         Noise-free section points [section units].
     mesh_measured, revolution_measured : ndarray, shape (n, 2)
-        The stored section points (with the measurement noise when the recipe asks for it).
+        The stored section points [section units] (with the measurement noise when the recipe
+        asks for it).
     mesh_strobe, revolution_strobe : ndarray of int
         Strobe indices in time order.
     scale : ndarray, shape (2,)
@@ -327,7 +328,7 @@ def spectrum_orders(recipe: Recipe) -> FloatArray:
 
 
 def series_revolutions_axis(recipe: Recipe) -> FloatArray:
-    """Revolutions since the start of the record of the stored series' samples."""
+    """Revolutions since the start of the record of the stored series' samples [revolutions]."""
     per_rev = recipe.record.series_samples_per_mesh_period * recipe.pair.pinion.teeth
     n = recipe.record.series_revolutions * per_rev
     start = recipe.integration.record_revolutions - recipe.record.series_revolutions

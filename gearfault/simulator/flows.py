@@ -326,7 +326,7 @@ def iterate_map(
     fmap : callable
         ``f(x, p) -> x_next`` (see the module docstring).
     x0 : array_like
-        Initial state.
+        Initial state [state units].
     params : array_like, optional
         Parameter vector ``p``.
     transient : int

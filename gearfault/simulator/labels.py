@@ -199,13 +199,14 @@ def nearest_distances(points: ArrayLike, reference: ArrayLike) -> FloatArray:
     Parameters
     ----------
     points : array_like, shape (n, d)
-        Query points (normalised coordinates).
+        Query points (normalised coordinates) [dimensionless].
     reference : array_like, shape (m, d), m ≥ 1
-        The reference set (normalised coordinates).
+        The reference set (normalised coordinates) [dimensionless].
 
     Returns
     -------
     ndarray, shape (n,)
+        The distances [dimensionless].
     """
     from scipy.spatial import cKDTree
 
@@ -228,14 +229,15 @@ def attractor_spread(reference: ArrayLike, quantile: float = 0.95) -> float:
     Parameters
     ----------
     reference : array_like, shape (m, d)
-        The twin's points (normalised coordinates).
+        The twin's points (normalised coordinates) [dimensionless].
     quantile : float
         In (0, 1].
 
     Returns
     -------
     float
-        0 for fewer than two points or for points that all repeat (a periodic orbit).
+        The spread [dimensionless]; 0 for fewer than two points or for points that all repeat
+        (a periodic orbit).
     """
     from scipy.spatial import cKDTree
 
@@ -250,7 +252,8 @@ def attractor_spread(reference: ArrayLike, quantile: float = 0.95) -> float:
 
 
 def fault_threshold(spread: float, thresholds: LabelThresholds) -> float:
-    """Distance beyond which a point is off the twin: ``max(factor × spread, floor)``."""
+    """Distance beyond which a point is off the twin: ``max(factor × spread, floor)``
+    [dimensionless; ``spread`` normalised likewise]."""
     return max(thresholds.spread_factor * float(spread), thresholds.fault_floor)
 
 
@@ -263,12 +266,12 @@ class PointLabels:
     labels : ndarray of str, shape (n,)
         ``"periodic"``, ``"fault"`` or ``"chaotic"`` per point.
     distances : ndarray, shape (n,)
-        Normalised max-norm distance of each point to the twin's attractor (``nan`` for a
-        chaotic run, where it is not used).
+        Normalised max-norm distance of each point to the twin's attractor [dimensionless]
+        (``nan`` for a chaotic run, where it is not used).
     spread : float
-        The twin's spread (normalised).
+        The twin's spread (normalised) [dimensionless].
     threshold : float
-        The fault distance threshold used (normalised).
+        The fault distance threshold used (normalised) [dimensionless].
     """
 
     labels: NDArray[np.str_]

@@ -252,7 +252,10 @@ class LyapunovEstimate:
     unit: str
 
     def per_period(self, period: float) -> tuple[float, float]:
-        """``(exponent, standard_error)`` per strobe ``period`` [dimensionless]."""
+        """``(exponent, standard_error)`` per strobe ``period`` [dimensionless].
+
+        ``period`` is in the time unit of the exponent (s for the gear).
+        """
         return self.exponent * period, self.standard_error * period
 
     def as_dict(self) -> dict[str, float | int | str]:
@@ -402,7 +405,8 @@ def lyapunov_flow(
     t0 : float
         Initial time [time unit].
     separation : float
-        Two-trajectory distance, in the norm weighted by ``scale`` (> 0).
+        Two-trajectory distance, in the norm weighted by ``scale`` (> 0) [state units ÷
+        ``scale``].
     scale : array_like, optional
         Per-coordinate scale of the norm ``||d|| = sqrt(sum((d_i/scale_i)^2))`` [state units];
         use the attractor's size per coordinate for states of mixed units.  Default: ones.
@@ -488,7 +492,7 @@ def lyapunov_map(
     fmap : callable
         ``f(x, p) -> x_next``.
     x0 : array_like
-        Initial state.
+        Initial state [state units].
     params : array_like, optional
         Parameter vector ``p``.
     iterations : int

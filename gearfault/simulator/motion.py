@@ -81,9 +81,9 @@ class PeriodResult:
     best_lag : int
         Lag with the smallest residual.
     tolerance : float
-        The relative tolerance used.
+        The relative tolerance used [dimensionless].
     residuals : tuple of float
-        Residual for every lag 1 … ``len(residuals)``.
+        Residual for every lag 1 … ``len(residuals)`` [dimensionless].
     cycle : numpy.ndarray or None
         ``(period, n_coordinates)`` the distinct points of the cycle (mean over the repeats)
         [coordinate units]; None when not periodic.
@@ -317,7 +317,8 @@ def classify_motion(
     strobes : array_like
         ``(n_strobes, n_coordinates)`` strobe samples after the transient [coordinate units].
     scale : float or array_like, optional
-        Attractor size per coordinate for the period tolerance (see :func:`detect_period`).
+        Attractor size per coordinate for the period tolerance [coordinate units] (see
+        :func:`detect_period`).
     lyapunov : LyapunovEstimate, optional
         Largest exponent of the same run (decides quasi-periodic vs chaotic when given).
     strobe_period : float
@@ -480,7 +481,8 @@ def classify_flow(
     Parameters
     ----------
     rhs, x0, params
-        The flow ``dx/dt = rhs(t, x, p)``, its initial state at ``t0`` and parameters.
+        The flow ``dx/dt = rhs(t, x, p)``, its initial state at ``t0`` [state units] and
+        parameters.
     period : float
         Strobe period [time unit of ``rhs``; s for the gear] (the forcing period).
     steps_per_period : int
@@ -587,7 +589,7 @@ def classify_map(
     Parameters
     ----------
     fmap, x0, params
-        The map ``x -> fmap(x, p)``, its initial state and parameters.
+        The map ``x -> fmap(x, p)``, its initial state [state units] and parameters.
     transient, record : int
         Iterations discarded, then recorded.
     jacobian : callable, optional

@@ -213,7 +213,7 @@ class ParameterSpec:
     values : tuple of float
         The value (fixed) or the levels, in the dimension's SI unit.
     low, high : float
-        The range's bounds (``kind == "range"``), ``low <= high``.
+        The range's bounds (``kind == "range"``), ``low <= high``, in the dimension's SI unit.
     scale : {"linear", "log"}
         How a range is filled (log needs ``low > 0``).
     count : int
@@ -251,7 +251,8 @@ class ParameterSpec:
         return tuple(float(v) for v in grid)
 
     def from_unit(self, u: np.ndarray) -> np.ndarray:
-        """Map samples ``u`` in [0, 1) to values (levels: equal-probability bins)."""
+        """Map samples ``u`` in [0, 1) [dimensionless] to values [the dimension's SI unit]
+        (levels: equal-probability bins)."""
         u = np.asarray(u, dtype=np.float64)
         if self.kind == "fixed":
             return np.full(u.shape, self.values[0])
@@ -504,7 +505,7 @@ class Recipe:
         ]
 
     def crack_values(self, n_points: int) -> list[list[dict[str, float]]]:
-        """For each operating point, the (depth, angle) of its cracked runs."""
+        """For each operating point, the (depth [m], angle [rad]) of its cracked runs."""
         specs = [self.design.crack[d] for d in CRACK_DIMENSIONS]
         if self.design.crack_grid:
             combos = [

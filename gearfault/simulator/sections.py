@@ -384,7 +384,7 @@ def phase_portrait(
 
 
 def _label(name: str, unit: str) -> str:
-    return f"{name} [{unit}]" if unit else name
+    return f"{name} [{unit or '–'}]"  # no unit given: a dimensionless coordinate
 
 
 def plot_section(

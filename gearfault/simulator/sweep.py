@@ -222,7 +222,7 @@ class SweepPoint:
     lyapunov, lyapunov_std : float
         Largest Lyapunov exponent and its standard error [1/s] (nan when not computed).
     k01 : float
-        0–1 test K (nan when not computed).
+        0–1 test K [dimensionless] (nan when not computed).
     decided_by : str
         Evidence that fixed the state.
     agreement : bool or None
@@ -425,7 +425,10 @@ class BifurcationResult:
         return tuple(b for b in BRANCHES if any(p.branch == b for p in self.points))
 
     def branch(self, crack_depth: float, branch: str | None = None) -> tuple[SweepPoint, ...]:
-        """Points of one branch, ordered by value index (default branch: the first present)."""
+        """Points of one branch, ordered by value index (default branch: the first present).
+
+        ``crack_depth`` [m] picks the depth.
+        """
         label = self.branches[0] if branch is None else branch
         pts = [
             p for p in self.points if p.branch == label and _same_depth(p.crack_depth, crack_depth)
@@ -460,8 +463,8 @@ class BifurcationResult:
         return frame
 
     def strobe_frame(self, section: Literal["mesh", "revolution"] = "mesh") -> pd.DataFrame:
-        """Tidy table, one row per strobe point: crack_depth, branch, value_index, value,
-        strobe, tooth, y1 [m] (and the full state columns when kept)."""
+        """Tidy table, one row per strobe point: crack_depth [m], branch, value_index, value
+        [SI], strobe, tooth, y1 [m] (and the full state columns when kept)."""
         import pandas as pd
 
         if section not in ("mesh", "revolution"):
@@ -941,6 +944,7 @@ def hysteresis(
     Two runs at the same value differ when their y₁ amplitudes (half peak-to-peak of the
     trajectory) differ by more than ``rel_tol`` of the larger, or their states or periods
     differ.  Returns ``[(low, high), …]`` [parameter unit], merged over consecutive values.
+    ``crack_depth`` [m] picks the depth; ``rel_tol`` is relative [dimensionless].
     """
     if result.continuation != "both":
         raise ValueError(

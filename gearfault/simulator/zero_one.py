@@ -47,7 +47,7 @@ class ZeroOneResult:
     k : float
         Median of the per-frequency correlations K_c [dimensionless, ≈ 0 regular, ≈ 1 chaotic].
     k_values : tuple of float
-        K_c for every frequency.
+        K_c for every frequency [dimensionless].
     c_values : tuple of float
         The random frequencies c [rad per sample].
     n_samples : int
@@ -86,14 +86,14 @@ def mean_square_displacement(z: np.ndarray, n_cut: int) -> np.ndarray:
     Parameters
     ----------
     z : numpy.ndarray
-        ``(rows, N)`` complex or real series.
+        ``(rows, N)`` complex or real series [any unit].
     n_cut : int
         Largest lag (< N).
 
     Returns
     -------
     numpy.ndarray
-        ``(rows, n_cut)`` mean square displacements for lags 1 … n_cut.
+        ``(rows, n_cut)`` mean square displacements for lags 1 … n_cut [unit of ``z``, squared].
     """
     z = np.atleast_2d(z)
     n = z.shape[1]

@@ -140,6 +140,29 @@ def integrate_kernel(
     matched the one p ≤ ``steady_max_period`` revolutions earlier (max-norm, relative to the
     displacement and velocity norms) ``steady_confirm`` times in a row.
 
+    Parameters
+    ----------
+    u : ndarray, shape (10,)
+        State [m, m/s]; overwritten with the end state.
+    phase, step : int
+        Start step index within the revolution and absolute step index.
+    n_steps : int
+        RK4 steps to take.
+    P, tab : ndarray
+        :attr:`KernelSystem.params` [SI, per entry] and :attr:`KernelSystem.table`.
+    N, S : int
+        RK4 steps per mesh period and per revolution.
+    keep_every : int
+        Series stride [steps] (0 disables).
+    limit : float
+        Runaway displacement bound [m].
+    series_step, series_u, mesh_step, mesh_u, rev_step, rev_u : ndarray
+        Record buffers: absolute step indices and states [m, m/s].
+    steady_tol : float
+        Relative tolerance of the early stop [dimensionless] (0 disables).
+    steady_max_period, steady_confirm : int
+        Longest revolution period compared [revolutions] and matches needed in a row.
+
     Returns (status, phase, step, n_series, n_mesh, n_rev).
     """
     prm = _param_tuple(P)
@@ -431,6 +454,23 @@ def tangent_kernel(
     Gram–Schmidt) and the logarithms of the stretch factors are added to ``log_growth`` (m,).
     Mesh strobes are recorded (at the start of each mesh period) when ``mesh_u`` has room.
 
+    Parameters
+    ----------
+    u : ndarray, shape (10,)
+        State [m, m/s]; overwritten with the end state.
+    phase, step : int
+        Start step index within the revolution and absolute step index.
+    n_mesh_periods : int
+        Mesh periods to advance.
+    P, tab, N, S, limit
+        As in :func:`integrate_kernel` (``limit`` [m]).
+    T : ndarray, shape (m, 10)
+        Tangent vectors (orthonormal); overwritten.
+    log_growth : ndarray, shape (m,)
+        Accumulated log stretch factors [dimensionless]; added to in place.
+    mesh_step, mesh_u : ndarray
+        Record buffers: absolute step indices and states [m, m/s].
+
     Returns (status, phase, step, n_mesh).
     """
     prm = _param_tuple(P)
@@ -537,7 +577,7 @@ class KernelSystem:
     Attributes
     ----------
     params : ndarray, shape (N_PARAMS,)
-        Constant coefficients (layout ``P_*`` of this module).
+        Constant coefficients (layout ``P_*`` of this module) [SI, per entry].
     table : ndarray, shape (2 S + 1, 4)
         k_n [N/m], c_m [N·s/m], e [m], ė [m/s] on the half-step grid over one revolution.
     steps_per_mesh_period : int
@@ -573,7 +613,7 @@ class AdvanceResult:
     strobe_steps : ndarray of int64, shape (n,)
         Absolute step index of each mesh strobe (the start of each mesh period).
     strobes : ndarray, shape (n, 10)
-        States at the mesh strobes.
+        States at the mesh strobes [m, m/s].
     status : int
         :data:`COMPLETED` or :data:`DIVERGED`.
     """
@@ -593,7 +633,7 @@ class TangentResult:
     Attributes
     ----------
     state : ndarray, shape (10,)
-        End state.
+        End state [m, m/s].
     phase, step : int
         End phase and absolute step index.
     tangents : ndarray, shape (m, 10)
@@ -602,7 +642,7 @@ class TangentResult:
         Sum of log stretch factors over the run (divide by the elapsed time for exponents
         [1/s]).
     strobes : ndarray, shape (n, 10)
-        Mesh-strobe states of the base trajectory.
+        Mesh-strobe states of the base trajectory [m, m/s].
     status : int
         :data:`COMPLETED` or :data:`DIVERGED`.
     """
@@ -705,6 +745,17 @@ def advance_tangent(
 
     The tangent vectors are orthonormalised every mesh period; ``log_growth / elapsed time``
     estimates the m largest Lyapunov exponents [1/s] (Benettin's method).
+
+    Parameters
+    ----------
+    system : KernelSystem
+        The compiled model's arrays.
+    state : ndarray, shape (10,)
+        Start state [m, m/s].
+    tangents : ndarray, shape (m, 10) or (10,)
+        Linearly independent initial tangent vectors (orthonormalised first).
+    phase, n_mesh_periods, step, store_strobes
+        As in :func:`advance`.
     """
     u = _check_state(state)
     ph = _check_phase(system, phase)

@@ -136,7 +136,15 @@ def dead_zone(delta: ArrayLike, half_backlash: float) -> FloatArray:
 
 
 def dead_zone_potential(delta: ArrayLike, half_backlash: float) -> FloatArray:
-    """∫₀^δ f(s) ds = ½ f(δ)² [m²], the mesh potential energy per unit stiffness."""
+    """∫₀^δ f(s) ds = ½ f(δ)² [m²], the mesh potential energy per unit stiffness.
+
+    Parameters
+    ----------
+    delta : array_like
+        Mesh deflection δ [m].
+    half_backlash : float
+        b [m], ≥ 0.
+    """
     f = dead_zone(delta, half_backlash)
     return 0.5 * f * f
 
@@ -152,7 +160,7 @@ class PeriodicSpline:
     Parameters
     ----------
     samples : ndarray, shape (n,)
-        Values at the grid points (n ≥ 3).
+        Values at the grid points (n ≥ 3) [any unit; the spline has the same unit].
     """
 
     def __init__(self, samples: ArrayLike) -> None:
@@ -205,7 +213,7 @@ class DynamicModel:
     base_helix_angle : float
         β_b [rad].
     axial_sign : float
-        s in δ (−1 right-hand pinion, +1 left-hand).
+        s in δ (−1 right-hand pinion, +1 left-hand) [dimensionless].
     bearing_stiffness : ndarray, shape (4,)
         k₁y, k₁z, k₂y, k₂z [N/m].
     bearing_damping : ndarray, shape (4,)
@@ -219,7 +227,7 @@ class DynamicModel:
     mean_error, error_amplitude, error_phase : float
         e₀ [m], er₁ [m], φ₁ [rad] of Eq. (7).
     mesh_damping_ratio : float
-        ζ_m.
+        ζ_m [dimensionless].
     stiffness_table : StiffnessTable
         Transverse mesh stiffness over one pinion revolution.
     """
@@ -373,7 +381,10 @@ class DynamicModel:
         return np.array([0.0, 0.0, 0.0, 0.0, self.static_force])
 
     def natural_frequencies(self, normal_stiffness: float | None = None) -> FloatArray:
-        """Undamped natural frequencies [Hz] of the linear model (ascending), constant k_n."""
+        """Undamped natural frequencies [Hz] of the linear model (ascending), constant k_n.
+
+        ``normal_stiffness`` is k_n [N/m] (default: the mean over the revolution).
+        """
         from scipy.linalg import eigh
 
         w2 = eigh(self.stiffness_matrix(normal_stiffness), self.mass_matrix(), eigvals_only=True)
@@ -423,7 +434,7 @@ class DynamicModel:
         return self._spline(a)
 
     def normal_stiffness(self, time: ArrayLike) -> FloatArray:
-        """k_n(t) at the nominal pinion angle Ω t [N/m]."""
+        """k_n(t) at the nominal pinion angle Ω t [N/m], at times ``time`` [s]."""
         return self.normal_stiffness_at_angle(self.speed * np.asarray(time, dtype=np.float64))
 
     def mesh_damping(self, normal_stiffness: ArrayLike) -> FloatArray:
@@ -432,31 +443,34 @@ class DynamicModel:
         return 2.0 * self.mesh_damping_ratio * np.sqrt(k * self.equivalent_mass) / self.cos_b
 
     def transmission_error(self, time: ArrayLike) -> FloatArray:
-        """e(t) = e₀ + er₁ cos(ω_m t + φ₁) of Eq. (7) [m]."""
+        """e(t) = e₀ + er₁ cos(ω_m t + φ₁) of Eq. (7) [m], at times ``time`` [s]."""
         t = np.asarray(time, dtype=np.float64)
         return self.mean_error + self.error_amplitude * np.cos(
             self.mesh_angular_frequency * t + self.error_phase
         )
 
     def transmission_error_rate(self, time: ArrayLike) -> FloatArray:
-        """ė(t) [m/s]."""
+        """ė(t) [m/s], at times ``time`` [s]."""
         t = np.asarray(time, dtype=np.float64)
         w = self.mesh_angular_frequency
         return -self.error_amplitude * w * np.sin(w * t + self.error_phase)
 
     # ------------------------------------------------------------------ state functions
     def mesh_deflection(self, state: ArrayLike, time: ArrayLike) -> FloatArray:
-        """δ = p·q − e(t) [m] for states of shape (..., 10) at times ``time`` [s]."""
+        """δ = p·q − e(t) [m] for states [m, m/s] of shape (..., 10) at times ``time`` [s]."""
         u = np.asarray(state, dtype=np.float64)
         return u[..., :N_DOF] @ self.projection() - self.transmission_error(time)
 
     def mesh_deflection_rate(self, state: ArrayLike, time: ArrayLike) -> FloatArray:
-        """δ̇ = p·q̇ − ė(t) [m/s]."""
+        """δ̇ = p·q̇ − ė(t) [m/s] for states [m, m/s] at times ``time`` [s]."""
         u = np.asarray(state, dtype=np.float64)
         return u[..., N_DOF:] @ self.projection() - self.transmission_error_rate(time)
 
     def mesh_force(self, state: ArrayLike, time: ArrayLike) -> FloatArray:
-        """F = k_n f(δ) + c_m δ̇ along the tooth normal [N] (Eq. 3)."""
+        """F = k_n f(δ) + c_m δ̇ along the tooth normal [N] (Eq. 3).
+
+        ``state`` [m, m/s] of shape (..., 10), ``time`` [s].
+        """
         t = np.asarray(time, dtype=np.float64)
         k = self.normal_stiffness(t)
         return k * dead_zone(self.mesh_deflection(state, t), self.half_backlash) + (
@@ -467,6 +481,7 @@ class DynamicModel:
         """du/dt of the first-order system u = (q, q̇) [m/s, m/s²] (the reference path).
 
         M q̈ = f_ext − K_b q − C_b q̇ − p F with F = k_n(t) f(δ) + c_m(t) δ̇ (Eq. 3).
+        ``time`` [s], ``state`` u [m, m/s].
         """
         q = state[:N_DOF]
         v = state[N_DOF:]
@@ -485,7 +500,8 @@ class DynamicModel:
         return np.concatenate([v, acc])
 
     def energy(self, state: ArrayLike, normal_stiffness: float | None = None) -> FloatArray:
-        """Kinetic + potential energy [J] of states (..., 10) for a constant normal stiffness.
+        """Kinetic + potential energy [J] of states (..., 10) [m, m/s] for a constant normal
+        stiffness ``normal_stiffness`` [N/m] (default: the mean).
 
         The potential is ½ qᵀ K_b q + k_n ∫f(δ)dδ with δ = p·q − e₀; conserved when the
         damping, the error amplitude and the torque are zero and the stiffness is constant.
@@ -502,6 +518,8 @@ class DynamicModel:
 
     def static_equilibrium(self, normal_stiffness: float | None = None) -> FloatArray:
         """The static state (q, 0) under T₁ with constant k_n and e = e₀ [m, m/s].
+
+        ``normal_stiffness`` is k_n [N/m] (default: the mean over the revolution).
 
         The working-flank solution (δ > b) when T₁ > 0; with T₁ = 0 the bearings are unloaded
         and x centres δ in the clearance (δ = 0 when |e₀| ≤ b, else touching).
@@ -525,7 +543,8 @@ class DynamicModel:
 
     # ------------------------------------------------------------------ kernel arrays
     def stage_table(self, steps_per_mesh_period: int) -> FloatArray:
-        """k_n, c_m, e, ė at every RK4 stage time over one revolution, shape (2 S + 1, 4).
+        """k_n [N/m], c_m [N·s/m], e [m], ė [m/s] at every RK4 stage time over one revolution,
+        shape (2 S + 1, 4).
 
         With the fixed step h = T_m / N (N = ``steps_per_mesh_period``) the stage times
         t, t + h/2, t + h of every step fall on the half-step grid j h / 2; over one pinion
@@ -551,7 +570,8 @@ class DynamicModel:
         return out
 
     def kernel_parameters(self, steps_per_mesh_period: int) -> FloatArray:
-        """The constant coefficients of the compiled right-hand side (see ``kernels.P_*``)."""
+        """The constant coefficients of the compiled right-hand side (see ``kernels.P_*``) [SI,
+        per entry]."""
         from gearfault.simulator.dynamics import kernels as K
 
         p = self.projection()

@@ -32,7 +32,7 @@ def crack_window(
     centre_angle : float
         Pinion angle of the window's centre [rad].
     width_mesh_periods : float
-        Full width of the window in mesh periods (> 0, < z₁).
+        Full width of the window [mesh periods] (> 0, < z₁).
     """
     if not 0.0 < width_mesh_periods < pinion_teeth:
         raise ValueError(
@@ -67,9 +67,9 @@ def synthetic_stiffness(
     mean : float
         k̄ along the transverse line of action [N/m], > 0.
     ripple : float
-        Relative amplitude r of the mesh-frequency ripple, in [0, 1).
+        Relative amplitude r of the mesh-frequency ripple [dimensionless], in [0, 1).
     crack_drop : float
-        Relative stiffness loss d at the centre of the crack window, in [0, 1).
+        Relative stiffness loss d at the centre of the crack window [dimensionless], in [0, 1).
     crack_width_mesh_periods : float
         Width of the crack window [mesh periods].
     crack_centre_angle : float, optional

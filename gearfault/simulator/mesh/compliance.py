@@ -326,6 +326,13 @@ def hertz_specific_compliance(
 
     k_h = π E L / (4 (1 − ν²)) for equal materials (Yang & Sun 1985, constant with load and
     position); in general k_h = (π L / 2) E* with 1/E* = (1 − ν₁²)/E₁ + (1 − ν₂²)/E₂.
+
+    Parameters
+    ----------
+    youngs_modulus_1, youngs_modulus_2 : float
+        Young's moduli E₁, E₂ [Pa].
+    poisson_1, poisson_2 : float
+        Poisson's ratios ν₁, ν₂ [dimensionless].
     """
     return (2.0 / math.pi) * (
         (1.0 - poisson_1**2) / youngs_modulus_1 + (1.0 - poisson_2**2) / youngs_modulus_2
@@ -342,7 +349,8 @@ def fillet_specific_compliance(profile: ToothProfile, load_angle: FloatArray) ->
 
     δ_f/F = cos²α₁/(E b) [L* (u_f/S_f)² + M* (u_f/S_f) + P* (1 + Q* tan²α₁)] with
     S_f = 2 r_f θ_f, h_f = r_f / r_int and u_f = r_b / cos α₁ − r_f, the distance from the root
-    circle, along the centre line, to where the load line crosses it.
+    circle, along the centre line, to where the load line crosses it.  ``load_angle`` is
+    α₁ [rad].
     """
     la = np.asarray(load_angle, dtype=np.float64)
     theta_f = profile.fillet_angle

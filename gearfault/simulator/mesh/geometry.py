@@ -45,7 +45,7 @@ def involute(alpha: float) -> float:
 
 
 def inverse_involute(value: float) -> float:
-    """The angle α in [0, π/2) with inv α = ``value`` (Newton iteration, to 1e-15)."""
+    """The angle α [rad] in [0, π/2) with inv α = ``value`` [rad] (Newton iteration, to 1e-15)."""
     if value < 0:
         raise ValueError(f"inverse_involute: value = {value:g} must be ≥ 0")
     if value == 0:

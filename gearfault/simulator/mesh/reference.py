@@ -142,7 +142,11 @@ def reference_pair_compliance(
     gear_ligament: float | None = None,
     weakens_root_segment: bool = True,
 ) -> float:
-    """Specific compliance [m²/N] of a tooth pair (Hertz + both teeth), per unit width."""
+    """Specific compliance [m²/N] of a tooth pair (Hertz + both teeth), per unit width.
+
+    The roll angles [rad] and ligaments h_c1 [m] (``None`` healthy) of each tooth are as in
+    :func:`reference_tooth_compliance`.
+    """
     p = reference_tooth_compliance(pinion, pinion_roll_angle, pinion_ligament, weakens_root_segment)
     g = reference_tooth_compliance(gear, gear_roll_angle, gear_ligament, weakens_root_segment)
     hertz = (2.0 / math.pi) * (

@@ -126,7 +126,10 @@ class StiffnessTable:
         positions_per_mesh_period: int = 64,
         base_helix_angle: float = 0.0,
     ) -> StiffnessTable:
-        """A constant stiffness ``value`` [N/m] (transverse line of action)."""
+        """A constant stiffness ``value`` [N/m] (transverse line of action).
+
+        ``base_helix_angle`` is β_b [rad].
+        """
         if not (math.isfinite(value) and value > 0):
             raise ValueError(f"StiffnessTable.constant: value = {value!r} N/m must be > 0")
         n = int(pinion_teeth) * int(positions_per_mesh_period)
@@ -146,7 +149,10 @@ class StiffnessTable:
         base_helix_angle: float = 0.0,
         description: str = "",
     ) -> StiffnessTable:
-        """A table from stiffness samples [N/m] on the uniform grid over one revolution."""
+        """A table from stiffness samples [N/m] on the uniform grid over one revolution.
+
+        ``base_helix_angle`` is β_b [rad].
+        """
         k = np.asarray(stiffness, dtype=np.float64)
         n = k.size
         return cls(
