@@ -28,6 +28,7 @@ from gearfault.features.checks import (
     check_enough_revolutions,
     check_sampling_rate,
     check_shaft_frequency,
+    check_teeth,
 )
 from gearfault.params import check_int, check_range
 
@@ -532,8 +533,6 @@ def revolution_period(
     ValueError
         As :func:`estimate_period`.
     """
-    from gearfault.features.checks import check_teeth
-
     z = check_teeth(teeth)
     est = estimate_period(
         x,
