@@ -143,9 +143,9 @@ def test_defects_each_have_a_specific_error(tmp_path: Path) -> None:
         read_recording(tmp_path / "text.csv", [5])
     with pytest.raises(FileNotFoundError, match="does not exist"):
         read_recording(tmp_path / "missing.csv")
-    (tmp_path / "x.mat").write_text("")
-    with pytest.raises(ValueError, match=r"unknown recording format '\.mat'"):
-        read_recording(tmp_path / "x.mat")
+    (tmp_path / "x.hdf").write_text("")
+    with pytest.raises(ValueError, match=r"unknown recording format '\.hdf'; .*\.npz or \.mat"):
+        read_recording(tmp_path / "x.hdf")
     with pytest.raises(ValueError, match="fs = -5 Hz is out of range"):
         recording_from_array(X, fs=-5.0)
 

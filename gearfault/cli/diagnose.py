@@ -6,8 +6,9 @@ INPUT may be
   printed with the dataset's own run label beside the diagnosis;
 * a response file (``.npz`` written by ``gearfault simulate``): its mesh-strobe section in the
   model's coordinates;
-* a recording (``.csv``, ``.csv.gz``, ``.wav``, ``.npz`` of channels): window features as the
-  model was trained on (models trained with ``--recordings``); one point per window.
+* a recording (``.csv``, ``.csv.gz``, ``.wav``, ``.npy``, ``.npz`` or ``.mat`` of channels):
+  window features as the model was trained on (models trained with ``--recordings``); one
+  point per window.
 
 Prints one row per section (and per window for recordings); ``--csv``/``--json`` write the
 table, ``--plot`` the cluster figure (sections) like the paper's Figs. 22–23.

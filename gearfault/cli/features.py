@@ -10,7 +10,9 @@ HELP = "condition indicators (TSA, FM4, NA4, sidebands, …) of a recording, per
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Flags of ``gearfault features``."""
-    parser.add_argument("signal", metavar="SIGNAL", help="recording: .csv[.gz], .wav, .npy, .npz")
+    parser.add_argument(
+        "signal", metavar="SIGNAL", help="recording: .csv[.gz], .wav, .npy, .npz, .mat"
+    )
     parser.add_argument(
         "--fs",
         type=float,

@@ -1,10 +1,12 @@
-"""Measured recordings in: CSV (any delimiter, with or without header, gzip), WAV, NPY and NPZ.
+"""Measured recordings in: CSV (any delimiter, with or without header, gzip), WAV, NPY, NPZ and
+MATLAB ``.mat`` (:mod:`gearfault.features.matfile`).
 
 Every reader returns channels as float64 columns of one array (rows are samples), with their
-names and the sampling rate when the file carries one (WAV always; NPZ with an ``fs`` entry; CSV
-with a ``time`` column).  Files are read in chunks (:func:`iter_recording_chunks`), so a long
-recording can be processed window by window without holding it in memory; :func:`read_recording`
-concatenates the chunks for the common case of a file that fits.
+names and the sampling rate when the file carries one (WAV always; NPZ and MAT with an ``fs``
+entry; CSV with a ``time`` column, MAT with a ``time`` vector).  Files are read in chunks
+(:func:`iter_recording_chunks`), so a long recording can be processed window by window without
+holding it in memory (NPZ and MAT files are loaded whole, then handed out in chunks);
+:func:`read_recording` concatenates the chunks for the common case of a file that fits.
 
 Channel names: a CSV header's column names; otherwise ``"0"``, ``"1"``, … (column indices).  A
 channel is chosen by name or by index (an ``int`` or a string of digits that is not a name).
@@ -16,6 +18,7 @@ sampling rate is in Hz.
 from __future__ import annotations
 
 import csv
+import functools
 import gzip
 import math
 import os
@@ -28,6 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gearfault.features.checks import as_signal, check_sampling_rate
+from gearfault.features.matfile import MatChannels, read_mat_channels
 
 __all__ = [
     "DEFAULT_CHUNK_SAMPLES",
@@ -60,7 +64,7 @@ class RecordingInfo:
     path : str
         The file.
     format : str
-        ``"csv"``, ``"wav"``, ``"npy"`` or ``"npz"``.
+        ``"csv"``, ``"wav"``, ``"npy"``, ``"npz"`` or ``"mat"``.
     channels : tuple of str
         Channel names, in file order (a CSV time column is not a channel).
     sampling_rate : float or None
@@ -167,13 +171,13 @@ def _format_of(path: Path) -> str:
     if suffixes and suffixes[-1] == ".gz":
         suffixes = suffixes[:-1]
     last = suffixes[-1] if suffixes else ""
-    if last in {".wav", ".npy", ".npz"}:
+    if last in {".wav", ".npy", ".npz", ".mat"}:
         return last[1:]
     if last in _CSV_SUFFIXES or _is_gzip(path):
         return "csv"
     raise ValueError(
         f"{path}: unknown recording format {last or '(no suffix)'!r}; expected .csv/.txt/.tsv "
-        "(optionally .gz), .wav, .npy or .npz"
+        "(optionally .gz), .wav, .npy, .npz or .mat"
     )
 
 
@@ -384,6 +388,19 @@ def _npz_layout(path: Path) -> tuple[list[str], list[str], float | None, bool]:
         return arrays, list(arrays), fs, False
 
 
+def _mat_cached(p: Path) -> MatChannels:
+    """:func:`read_mat_channels` of ``p``, read once for a probe and the read that follows."""
+    st = p.stat()
+    return _mat_read(str(p.resolve()), st.st_mtime_ns, st.st_size)
+
+
+@functools.lru_cache(maxsize=1)
+def _mat_read(path: str, mtime_ns: int, size: int) -> MatChannels:
+    names, data, fs = read_mat_channels(path)
+    data.setflags(write=False)  # shared by the cache: callers get copies or read-only views
+    return names, data, fs
+
+
 # --------------------------------------------------------------------------------------------
 # public readers
 # --------------------------------------------------------------------------------------------
@@ -395,7 +412,8 @@ def probe_recording(
     Parameters
     ----------
     path : path-like
-        The file (``.csv``/``.txt``/``.tsv``, optionally ``.gz``; ``.wav``; ``.npy``; ``.npz``).
+        The file (``.csv``/``.txt``/``.tsv``, optionally ``.gz``; ``.wav``; ``.npy``; ``.npz``;
+        ``.mat``, MATLAB v4–v7, and v7.3 with h5py installed).
     delimiter : str, optional
         CSV field delimiter; guessed from the first rows when ``None`` (``,`` ``;`` tab ``|``
         or whitespace).  ``" "`` means any run of whitespace.
@@ -425,6 +443,9 @@ def probe_recording(
             )
         width = 1 if arr.ndim == 1 else arr.shape[1]
         return RecordingInfo(str(p), fmt, tuple(str(i) for i in range(width)), None, arr.shape[0])
+    if fmt == "mat":
+        mat_names, mat_data, mat_fs = _mat_cached(p)
+        return RecordingInfo(str(p), fmt, mat_names, mat_fs, int(mat_data.shape[0]))
     arrays, names, fs, _ = _npz_layout(p)
     with np.load(p, allow_pickle=False) as z:
         n = int(z[arrays[0]].shape[0])
@@ -482,6 +503,10 @@ def _raw_chunks(
         arr2 = arr.reshape(arr.shape[0], -1)
         for s in range(0, arr2.shape[0], chunk):
             yield np.asarray(arr2[s : s + chunk, cols], dtype=np.float64)
+    elif info.format == "mat":
+        data = _mat_cached(p)[1]
+        for s in range(0, data.shape[0], chunk):
+            yield data[s : s + chunk, cols]
     else:
         arrays, _, _, single = _npz_layout(p)
         with np.load(p, allow_pickle=False) as z:
