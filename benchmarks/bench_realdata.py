@@ -26,6 +26,13 @@ def _fmt(values: list[float] | tuple[float, ...]) -> str:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, default=RECORDINGS)
+    parser.add_argument(
+        "--revolution-source",
+        choices=("estimate", "mesh-phase"),
+        default="estimate",
+        help="revolutions from a constant estimated period (default) or tracked through the "
+        "mesh tone's phase (tacholess order tracking)",
+    )
     args = parser.parse_args()
     if not (args.data / "h30hz0.csv.gz").exists():
         print(f"recordings not found under {args.data}; skipped")
@@ -36,7 +43,10 @@ def main() -> int:
 
     t0 = time.perf_counter()
     windows = {
-        load: {kind: recording_windows(p) for kind, p in pair.items()}
+        load: {
+            kind: recording_windows(p, {"revolution_source": args.revolution_source})
+            for kind, p in pair.items()
+        }
         for load, pair in find_recordings(args.data).items()
     }
     t_windows = time.perf_counter() - t0
@@ -44,7 +54,10 @@ def main() -> int:
     counts = ", ".join(
         f"{k}: {len(windows[k]['healthy'])}/{len(windows[k]['broken'])}" for k in loads
     )
-    print(f"window features of {2 * len(loads)} recordings: {t_windows:.2f} s")
+    print(
+        f"window features of {2 * len(loads)} recordings ({args.revolution_source}): "
+        f"{t_windows:.2f} s"
+    )
     print(f"windows per load (healthy/broken): {counts}")
 
     cache: N.Cache = {}

@@ -78,7 +78,8 @@ def recording_options_for(
     """The model's window-feature options for ``path``, with ``--rpm``/``--fs`` applied.
 
     ``--rpm`` replaces the stored speed (or the period estimate: a known speed is the more
-    exact way to the same revolutions).  The sampling rate is ``--fs``; else the model's
+    exact way to the same revolutions); a model that tracks the mesh phase keeps tracking it,
+    around that speed.  The sampling rate is ``--fs``; else the model's
     stored ``fs`` when the file states none or agrees with it to 1e-6 (a rate read from a
     time column is rounded: the stored one keeps the revolutions as in training); else the
     rate the file states (a recording at another rate than the training recordings').
@@ -94,9 +95,12 @@ def recording_options_for(
         shaft_frequency = rpm_to_shaft_frequency(args.rpm)
         for key in ("min_period", "max_period"):
             options.pop(key, None)
-        options.update(revolution_source="speed", shaft_frequency=shaft_frequency)
+        tracked = options.get("revolution_source") == "mesh-phase"  # stays tracked, around it
+        options.update(
+            revolution_source="mesh-phase" if tracked else "speed", shaft_frequency=shaft_frequency
+        )
     kind = options.get("revolution_source", RECORDING_OPTIONS["revolution_source"])
-    speed = kind == "speed" or (kind is None and options.get("shaft_frequency") is not None)
+    speed = options.get("shaft_frequency") is not None and kind in (None, "speed", "mesh-phase")
     if fs is not None:
         options["fs"] = fs
         return options
@@ -210,11 +214,10 @@ def run(args: argparse.Namespace) -> int:
             options.get("revolution_source")
             or ("estimate" if options.get("shaft_frequency") is None else "speed")
         )
-        how = (
-            f"speed {float(options['shaft_frequency']) * 60.0:.6g} r/min"
-            if kind == "speed"
-            else "estimated period"
-        )
+        how = {
+            "speed": f"speed {float(options.get('shaft_frequency') or 0.0) * 60.0:.6g} r/min",
+            "mesh-phase": "tracked through the mesh phase",
+        }.get(kind, "estimated period")
         print(
             f"recording {path.name}: {d.section_labels[0]} "
             f"(confidence {d.section_confidence[0]:.2f}, fault windows "

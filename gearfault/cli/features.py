@@ -36,6 +36,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="estimate the revolution period from the signal (order domain)",
     )
     parser.add_argument(
+        "--track-mesh-phase",
+        action="store_true",
+        help="follow the shaft angle through the phase of a mesh harmonic (tacholess order "
+        "tracking, for a drifting speed), around --rpm, --period or the estimated period",
+    )
+    parser.add_argument(
         "--teeth", type=int, required=True, metavar="Z", help="mesh order per revolution"
     )
     parser.add_argument(
@@ -55,6 +61,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--sideband-spacing", type=int, default=1, metavar="ORDERS", help="sideband spacing"
     )
     g.add_argument("--samples-per-rev", type=int, metavar="N", help="TSA samples per revolution")
+    g.add_argument(
+        "--mesh-harmonic", type=int, default=1, metavar="H", help="mesh harmonic tracked"
+    )
+    g.add_argument(
+        "--half-band",
+        type=float,
+        default=0.5,
+        metavar="ORDERS",
+        help="half width of the tracked band [shaft orders], in (0, 1]",
+    )
     g.add_argument("--delimiter", metavar="C", help="CSV delimiter (default: guessed)")
     g.add_argument(
         "--no-header", action="store_true", help="the CSV's first row is data, not names"
@@ -78,6 +94,11 @@ def run(args: argparse.Namespace) -> int:
     from gearfault.fileio import atomic_path
 
     checked_fs(args.fs)
+    track = {"harmonic": args.mesh_harmonic, "half_band": args.half_band}
+    if args.track_mesh_phase and args.tach is not None:
+        raise ValueError("--track-mesh-phase replaces a tachometer; give --tach or it, not both")
+    if not args.track_mesh_phase and (args.mesh_harmonic != 1 or args.half_band != 0.5):
+        raise ValueError("--mesh-harmonic and --half-band apply to --track-mesh-phase")
     if args.rpm is not None:
         shaft_frequency = rpm_to_shaft_frequency(args.rpm)
         header = False if args.no_header else None
@@ -89,16 +110,19 @@ def run(args: argparse.Namespace) -> int:
                 f"--rpm needs the sampling rate: {args.signal} states none (no time column, "
                 "WAV header or fs entry); give --fs HZ (or use --estimate-period)"
             )
-        source = RevolutionSource("speed", shaft_frequency=shaft_frequency)
+        kind = "mesh-phase" if args.track_mesh_phase else "speed"
+        source = RevolutionSource(kind, shaft_frequency=shaft_frequency, **track)
     elif args.tach is not None:
         source = RevolutionSource(
             "tachometer", tach_channel=args.tach, pulses_per_revolution=args.pulses_per_rev
         )
     elif args.period is not None:
-        source = RevolutionSource("period", period=args.period)
+        kind = "mesh-phase" if args.track_mesh_phase else "period"
+        source = RevolutionSource(kind, period=args.period, **track)
     else:
         low, high = checked_period_bracket(args.min_period, args.max_period)
-        source = RevolutionSource("estimate", min_period=low, max_period=high)
+        kind = "mesh-phase" if args.track_mesh_phase else "estimate"
+        source = RevolutionSource(kind, min_period=low, max_period=high, **track)
     rows = list(
         file_window_features(
             args.signal,

@@ -84,6 +84,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="SAMPLES",
         help="period estimate: longest period searched (default: a third of the record)",
     )
+    g.add_argument(
+        "--track-mesh-phase",
+        action="store_true",
+        help="follow the shaft angle through the phase of the mesh tone (tacholess order "
+        "tracking, for a drifting speed), around --rpm or the estimated period",
+    )
     g.add_argument("--no-log", action="store_true", help="use the features without logarithm")
 
 
@@ -109,7 +115,9 @@ def run(args: argparse.Namespace) -> int:
     if args.data is not None:
         given = [f for f, v in (("--rpm", args.rpm), ("--fs", args.fs),
                                 ("--min-period", args.min_period),
-                                ("--max-period", args.max_period)) if v is not None]  # fmt: skip
+                                ("--max-period", args.max_period),
+                                ("--track-mesh-phase", args.track_mesh_phase or None))
+                 if v is not None]  # fmt: skip
         if given:
             raise ValueError(
                 f"{given[0]} applies to --recordings; a dataset's sections need no revolutions"
@@ -228,7 +236,8 @@ def recording_options(args: argparse.Namespace) -> dict[str, object]:
 
     A known speed (``--rpm``, with ``--fs`` or the sampling rate every file states) gives
     ``revolution_source = "speed"``; otherwise the period is estimated in
-    ``[--min-period, --max-period]`` samples.  Keys of
+    ``[--min-period, --max-period]`` samples.  ``--track-mesh-phase`` gives
+    ``revolution_source = "mesh-phase"`` around either.  Keys of
     :data:`gearfault.diagnosis.realdata.RECORDING_OPTIONS`.
     """
     from gearfault.cli._speed import (
@@ -249,7 +258,8 @@ def recording_options(args: argparse.Namespace) -> dict[str, object]:
         low, high = checked_period_bracket(
             320.0 if args.min_period is None else args.min_period, args.max_period
         )
-        options.update(revolution_source="estimate", min_period=low, max_period=high, fs=fs)
+        kind = "mesh-phase" if args.track_mesh_phase else "estimate"
+        options.update(revolution_source=kind, min_period=low, max_period=high, fs=fs)
         return options
     shaft_frequency = rpm_to_shaft_frequency(args.rpm)
     for flag, value in (("--min-period", args.min_period), ("--max-period", args.max_period)):
@@ -265,7 +275,8 @@ def recording_options(args: argparse.Namespace) -> dict[str, object]:
                     f"--rpm needs the sampling rate: {path} states none (no time column, WAV "
                     "header or fs entry); give --fs HZ"
                 )
-    options.update(revolution_source="speed", shaft_frequency=shaft_frequency, fs=fs)
+    kind = "mesh-phase" if args.track_mesh_phase else "speed"
+    options.update(revolution_source=kind, shaft_frequency=shaft_frequency, fs=fs)
     return options
 
 

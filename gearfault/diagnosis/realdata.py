@@ -52,9 +52,11 @@ RECORDING_OPTIONS: dict[str, Any] = {
 
 ``teeth`` mesh order per revolution; ``sideband_spacing`` [orders]; ``window_revolutions``
 revolutions per window; ``channels`` channel names; ``revolution_source`` ``"estimate"``
-(the period is estimated from the first channel in ``[min_period, max_period]`` [samples])
-or ``"speed"`` (a known constant ``shaft_frequency`` [Hz] and the sampling rate: ``fs`` [Hz],
-or the rate the file states, e.g. a CSV time column); ``None`` means ``"speed"`` when
+(the period is estimated from the first channel in ``[min_period, max_period]`` [samples]),
+``"speed"`` (a known constant ``shaft_frequency`` [Hz] and the sampling rate: ``fs`` [Hz],
+or the rate the file states, e.g. a CSV time column) or ``"mesh-phase"`` (the shaft angle
+tracked through the phase of the mesh tone around the estimated period, or around the known
+speed when ``shaft_frequency`` is given); ``None`` means ``"speed"`` when
 ``shaft_frequency`` is given, ``"estimate"`` otherwise.  Model files of ``gearfault train
 --recordings`` store these options; older ones hold only the first five."""
 
@@ -122,9 +124,10 @@ def recording_windows(path: str | Path, options: dict[str, Any] | None = None) -
     kind = opts["revolution_source"]
     if kind is None:
         kind = "estimate" if opts["shaft_frequency"] is None else "speed"
-    kind = check_choice(owner, "revolution_source", kind, ("estimate", "speed"))
+    kind = check_choice(owner, "revolution_source", kind, ("estimate", "speed", "mesh-phase"))
     fs = None if opts["fs"] is None else check_sampling_rate(opts["fs"], f"{owner}.fs")
-    if kind == "speed":
+    known_speed = kind == "speed" or (kind == "mesh-phase" and opts["shaft_frequency"] is not None)
+    if known_speed:
         if opts["shaft_frequency"] is None:
             raise ValueError(
                 f"{owner}.revolution_source = 'speed' needs shaft_frequency [Hz]; allowed (0, inf)"
@@ -147,7 +150,7 @@ def recording_windows(path: str | Path, options: dict[str, Any] | None = None) -
                 f"{path} states no sampling rate (no time column, no fs entry); a known shaft "
                 f"speed needs {owner}.fs [Hz]"
             )
-        source = RevolutionSource("speed", shaft_frequency=shaft_frequency)
+        source = RevolutionSource(kind, shaft_frequency=shaft_frequency)
     else:
         if opts["shaft_frequency"] is not None:
             raise ValueError(
@@ -160,7 +163,7 @@ def recording_windows(path: str | Path, options: dict[str, Any] | None = None) -
             max_period = check_range(
                 owner, "max_period", max_period, min_period, lo_open=True, unit="samples"
             )
-        source = RevolutionSource("estimate", min_period=min_period, max_period=max_period)
+        source = RevolutionSource(kind, min_period=min_period, max_period=max_period)
     channels = opts["channels"]
     rows = list(
         file_window_features(

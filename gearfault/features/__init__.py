@@ -4,8 +4,10 @@ Every function takes plain arrays — samples [any unit], a sampling rate ``fs``
 frequency [Hz] (revolutions per second) or a period [samples] — so a simulated response and a
 measured recording go through the same code.
 
-- :mod:`~gearfault.features.signals`: read CSV / WAV / NPY / NPZ recordings (in chunks);
+- :mod:`~gearfault.features.signals`: read CSV / WAV / NPY / NPZ / MAT recordings (in chunks);
 - :mod:`~gearfault.features.speed`: revolution marks from a speed, a tachometer or the signal;
+  :mod:`~gearfault.features.order_tracking`: from the phase of a mesh harmonic (tacholess
+  order tracking of a drifting speed);
 - :mod:`~gearfault.features.spectrum`: amplitude spectrum, Welch PSD, order spectra;
 - :mod:`~gearfault.features.tsa`: time-synchronous average; regular, residual, difference;
 - :mod:`~gearfault.features.indicators`: RMS, kurtosis, crest factor, FM0, FM4, NA4, NB4,
@@ -30,6 +32,7 @@ from gearfault.features.indicators import (
     nb4,
     rms,
 )
+from gearfault.features.order_tracking import marks_from_mesh_phase, mesh_phase_angle
 from gearfault.features.pipeline import RevolutionSource, file_window_features, window_features
 from gearfault.features.response import response_signal, response_window_features
 from gearfault.features.sections import SectionFeatures, section_features
@@ -82,9 +85,11 @@ __all__ = [
     "kurtosis",
     "m6a",
     "m8a",
+    "marks_from_mesh_phase",
     "marks_from_period",
     "marks_from_speed",
     "marks_from_tachometer",
+    "mesh_phase_angle",
     "na4",
     "nb4",
     "order_spectrum",

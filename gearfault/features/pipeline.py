@@ -12,7 +12,12 @@ Revolutions come from one of (:class:`RevolutionSource`):
 - a period estimated from the signal (:func:`gearfault.features.speed.revolution_period` on
   the first ``estimate_samples`` samples of the first chosen channel, searched from
   ``2·teeth`` samples up; ``teeth`` mesh periods when the signal repeats as well one mesh
-  period off), assumed constant after.
+  period off), assumed constant after;
+- the shaft angle tracked through the phase of a mesh harmonic of the first chosen channel
+  (``"mesh-phase"``, :mod:`gearfault.features.order_tracking`: tacholess order tracking, for
+  a drifting or fluctuating speed), around a nominal period that is known (``period``, or
+  ``shaft_frequency`` with the sampling rate) or estimated as for ``"estimate"``.  The whole
+  channel is read for it.
 
 Each row holds ``window``, ``start_sample``, ``stop_sample`` (fractional sample positions of
 the first and last revolution mark), ``revolutions``, ``period_samples``, ``shaft_frequency_hz``
@@ -42,6 +47,7 @@ from gearfault.features.checks import (
     check_teeth,
 )
 from gearfault.features.indicators import condition_indicators, crest_factor, kurtosis, rms
+from gearfault.features.order_tracking import DEFAULT_HALF_BAND, marks_from_mesh_phase
 from gearfault.features.signals import (
     DEFAULT_CHUNK_SAMPLES,
     ChannelKey,
@@ -64,7 +70,7 @@ __all__ = [
 ]
 
 _MARGIN = 16  # samples kept beyond each window edge for the interpolating spline
-_KINDS = ("speed", "period", "tachometer", "estimate")
+_KINDS = ("speed", "period", "tachometer", "estimate", "mesh-phase")
 
 
 @dataclass(frozen=True)
@@ -75,7 +81,9 @@ class RevolutionSource:
     ----------
     kind : str
         ``"speed"`` (needs ``shaft_frequency`` and a sampling rate), ``"period"`` (needs
-        ``period``), ``"tachometer"`` (needs ``tach_channel``) or ``"estimate"``.
+        ``period``), ``"tachometer"`` (needs ``tach_channel``), ``"estimate"`` or
+        ``"mesh-phase"`` (the nominal period from ``period``, or ``shaft_frequency`` with the
+        sampling rate, else estimated).
     shaft_frequency : float, optional
         Shaft frequency [Hz].
     period : float, optional
@@ -93,6 +101,10 @@ class RevolutionSource:
         the estimator off the tooth-mesh period.
     estimate_samples : int
         Samples used for ``"estimate"`` (from the start of the record, first chosen channel).
+    harmonic : int
+        Mesh harmonic tracked by ``"mesh-phase"``, ≥ 1.
+    half_band : float
+        Half width of the ``"mesh-phase"`` band-pass [shaft orders], in (0, 1].
     start : float
         Sample position of the first revolution start for ``"speed"``/``"period"``
         [samples].
@@ -107,6 +119,8 @@ class RevolutionSource:
     min_period: float | None = None
     max_period: float | None = None
     estimate_samples: int = 1 << 20
+    harmonic: int = 1
+    half_band: float = DEFAULT_HALF_BAND
     start: float = 0.0
 
     def __post_init__(self) -> None:
@@ -121,6 +135,10 @@ class RevolutionSource:
             raise ValueError("RevolutionSource(kind='tachometer') needs tach_channel")
         check_int("RevolutionSource", "pulses_per_revolution", self.pulses_per_revolution, 1)
         check_int("RevolutionSource", "estimate_samples", self.estimate_samples, 64)
+        check_int("RevolutionSource", "harmonic", self.harmonic, 1)
+        check_range("RevolutionSource", "half_band", self.half_band, 0.0, 1.0, lo_open=True)
+        if self.kind == "mesh-phase" and self.period is not None:
+            check_range("RevolutionSource", "period", self.period, 4.0, unit="samples")
         check_range("RevolutionSource", "start", self.start, 0.0, unit="samples")
 
 
@@ -313,13 +331,22 @@ def _marks_for(
     if source.kind == "estimate":
         if head is None:
             raise ValueError("period estimation needs the first samples of the signal")
-        est = revolution_period(
-            head[: source.estimate_samples, 0],
-            teeth,
-            min_period=2.0 * teeth if source.min_period is None else source.min_period,
-            max_period=source.max_period,
+        return _constant_marks(0.0, _estimated_period(source, head, teeth)), 1, rate
+    if source.kind == "mesh-phase":
+        if head is None:
+            raise ValueError("mesh-phase tracking needs the first chosen channel's samples")
+        if source.period is not None:
+            nominal = float(source.period)
+        elif source.shaft_frequency is not None:
+            if rate is None:
+                raise ValueError("a shaft speed needs the sampling rate: give fs")
+            nominal = rate / check_shaft_frequency(source.shaft_frequency, rate)
+        else:
+            nominal = _estimated_period(source, head, teeth)
+        marks = marks_from_mesh_phase(
+            head[:, 0], teeth, nominal, harmonic=source.harmonic, half_band=source.half_band
         )
-        return _constant_marks(0.0, est.period), 1, rate
+        return _list_marks(marks.positions), 1, rate
     if tach_blocks is None:
         raise ValueError("kind='tachometer' needs the tachometer channel's samples")
     blocks = list(tach_blocks) if tach_range is None else tach_blocks
@@ -342,6 +369,15 @@ def _marks_for(
         )
     RevolutionMarks(positions, ppr, "tachometer")  # validates monotonic positions
     return _list_marks(positions), ppr, rate
+
+
+def _estimated_period(source: RevolutionSource, head: NDArray[np.float64], teeth: int) -> float:
+    return revolution_period(
+        head[: source.estimate_samples, 0],
+        teeth,
+        min_period=2.0 * teeth if source.min_period is None else source.min_period,
+        max_period=source.max_period,
+    ).period
 
 
 def _require_one_window(
@@ -416,7 +452,9 @@ def file_window_features(
         return iter_recording_chunks(path, cols, **reader_kw)
 
     head = None
-    if source.kind == "estimate":
+    if source.kind == "mesh-phase":  # the whole first chosen channel
+        head = np.concatenate([b[:, :1] for b in data_chunks()], axis=0)
+    elif source.kind == "estimate":
         parts, got = [], 0
         for block in data_chunks():
             parts.append(block)
