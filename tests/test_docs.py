@@ -142,3 +142,58 @@ def test_document_code_runs(document: str, tmp_path: Path, monkeypatch: pytest.M
         _readme_physics(namespace)
     missing = [text for text in PINNED_LINES.get(document, ()) if text not in printed]
     assert not missing, f"{document} no longer prints {missing}"
+
+
+_BASH = re.compile(r"^```(?:bash|sh|console)[ \t]*\n(.*?)^```[ \t]*$", re.DOTALL | re.MULTILINE)
+
+
+def gearfault_commands(text: str) -> list[str]:
+    """Every ``gearfault …`` command of the fenced shell blocks, continuation lines joined and
+    trailing comments dropped."""
+    import shlex
+
+    out = []
+    for block in _BASH.findall(text):
+        for line in block.replace("\\\n", " ").splitlines():
+            if not line.strip().startswith("gearfault"):
+                continue
+            out.append(" ".join(shlex.split(line, comments=True)))
+    return out
+
+
+def test_command_extraction() -> None:
+    text = (
+        "```bash\n# a comment\ngearfault a --x 1 \\\n    --y 2  # why\nls\n```\n"
+        "```python\ngearfault b\n```\n"
+    )
+    assert gearfault_commands(text) == ["gearfault a --x 1 --y 2"]
+
+
+@pytest.mark.parametrize("document", [*DOCUMENTS, "docs/notes/report.md"])
+def test_documented_commands_parse(document: str) -> None:
+    """Each documented command is accepted by the CLI's parser as written (flags, choices,
+    required arguments), so a renamed or removed flag cannot linger in the documentation."""
+    import shlex
+
+    from gearfault.cli import CliError, build_parser, join_negative_values
+
+    commands = gearfault_commands((ROOT / document).read_text(encoding="utf-8"))
+    assert commands, f"{document} documents no gearfault command"
+    if document == "README.md":
+        assert len(commands) >= 25
+    parser = build_parser()
+    bad = []
+    for command in commands:
+        argv = join_negative_values(shlex.split(command)[1:])
+        try:
+            args = parser.parse_args(argv)
+        except SystemExit as exc:  # --help / --version
+            if exc.code != 0:
+                bad.append(f"{command}: exit {exc.code}")
+            continue
+        except CliError as exc:
+            bad.append(f"{command}: {exc}")
+            continue
+        if getattr(args, "_run", None) is None:
+            bad.append(f"{command}: no subcommand")
+    assert not bad, "\n".join(bad)
