@@ -151,6 +151,9 @@ def test_cli_features_track_mesh_phase(tmp_path: Path, capsys: pytest.CaptureFix
     for got, want in zip(rows, ref, strict=True):
         for key in ("start_sample", "period_samples", "0.sideband_level_factor"):
             assert float(got[key]) == pytest.approx(want[key], rel=1e-12), key
+    tach = ["features", str(rec), "--tach", "0", "--teeth", str(Z), "--track-mesh-phase"]
+    assert main([*tach, "--out", str(tmp_path / "g.csv")]) == 2
+    assert "--track-mesh-phase replaces a tachometer" in capsys.readouterr().err
     for extra, message in (
         (["--mesh-harmonic", "2"], "--mesh-harmonic and --half-band apply to --track-mesh-phase"),
         (["--track-mesh-phase", "--half-band", "0"], "half_band = 0 is out of range"),
