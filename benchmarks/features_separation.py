@@ -57,9 +57,10 @@ def real_rows(path: Path, args: argparse.Namespace) -> tuple[list[dict[str, floa
 
     rec = read_recording(path, list(args.channels))
     period = estimate_period(rec.channel(args.channels[0]), min_period=320).period
+    kind = "mesh-phase" if args.track_mesh_phase else "period"
     rows = window_features(
         rec.data,
-        RevolutionSource("period", period=period),
+        RevolutionSource(kind, period=period),
         teeth=args.teeth,
         window_revolutions=args.window_revs,
         channels=rec.channels,
@@ -191,6 +192,11 @@ def main() -> None:
     ap.add_argument("--real", action="store_true", help="run the real-recording study")
     ap.add_argument("--sim", action="store_true", help="run the simulated study")
     ap.add_argument("--window-revs", type=int, default=4)
+    ap.add_argument(
+        "--track-mesh-phase",
+        action="store_true",
+        help="revolutions tracked through the mesh tone's phase around the estimated period (real)",
+    )
     ap.add_argument("--teeth", type=int, default=160, help="mesh order per period (real)")
     ap.add_argument("--spacing", type=int, default=5, help="sideband spacing [orders] (real)")
     ap.add_argument("--channels", nargs="+", default=["a1", "a2", "a3", "a4"])
