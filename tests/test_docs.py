@@ -49,6 +49,10 @@ PINNED_LINES = {
         "26880 samples, 240 ms",
         "41 revolutions of 672.0 samples",
         "estimated period 64.000 samples (2.00 mesh periods)",
+        "with the tooth count: 672.000 samples per revolution",
+        "steady speed   : mesh line 5.713e+04 m/s²",
+        "constant period: mesh line 2.333e+04 m/s², 40 revolutions",
+        "        tracked: mesh line 5.693e+04 m/s², 37 revolutions",
         "40 revolutions × 672 samples; spread about the average 1275 m/s², average's RMS "
         "4.079e+04 m/s²",
         "8 windows; first: period 672.0 samples, FM4 3.042, SLF 0.0090",
