@@ -205,3 +205,32 @@ def test_diagnose_keeps_tracking_at_another_speed() -> None:
     }
     plain = recording_options_for(Path("unread.csv"), {"revolution_source": "estimate"}, args)
     assert plain["revolution_source"] == "speed"
+
+
+@pytest.mark.skipif(not (RECORDINGS / "h30hz80.csv.gz").exists(), reason="no recordings")
+def test_cli_tracked_model_of_healthy_loads_judges_the_drifting_load(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Trained on the healthy recordings at 0-60 % load with --track-mesh-phase, DBSCAN calls
+    every window of the 80 % healthy recording healthy and every one of the broken recording
+    faulty (measured: 0/11 and 12/12; with a constant period 0/11 and 10/12)."""
+    import json
+
+    model = tmp_path / "tracked"
+    refs = [str(RECORDINGS / f"h30hz{load}.csv.gz") for load in (0, 20, 40, 60)]
+    argv = ["train", "--recordings", *refs, "--method", "dbscan", "--track-mesh-phase"]
+    assert main([*argv, "--out", str(model)]) == 0
+    stored = json.loads(model.with_suffix(".json").read_text(encoding="utf-8"))
+    assert stored["input"]["recording_options"]["revolution_source"] == "mesh-phase"
+    capsys.readouterr()
+    lines = []
+    for name in ("h30hz80", "b30hz80"):
+        assert main(["diagnose", "--model", str(model), str(RECORDINGS / f"{name}.csv.gz")]) == 0
+        lines += [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("recording")]
+    tracked = "revolutions: tracked through the mesh phase"
+    assert lines[0].startswith(
+        f"recording h30hz80.csv.gz: healthy (confidence 1.00, fault windows 0/11 = 0%; {tracked}"
+    )
+    assert lines[1].startswith(
+        f"recording b30hz80.csv.gz: faulty (confidence 1.00, fault windows 12/12 = 100%; {tracked}"
+    )
