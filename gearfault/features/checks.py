@@ -22,6 +22,7 @@ __all__ = [
     "check_sampling_rate",
     "check_shaft_frequency",
     "check_teeth",
+    "rate_from_times",
 ]
 
 MIN_REVOLUTIONS = 3
@@ -81,6 +82,25 @@ def _check_column(col: NDArray[np.float64], label: str) -> None:
             f"{label} is constant (every sample = {lo:g}); a vibration channel must vary "
             "(disconnected sensor?)"
         )
+
+
+def rate_from_times(times: ArrayLike, what: str) -> float:
+    """The sampling rate [Hz] of uniformly increasing sample times ``times`` [s].
+
+    ``what`` names them in the errors (e.g. ``"rec.csv: time column 't'"``): fewer than 3
+    times, or steps that differ from their median by more than 1e-3 of it.
+    """
+    t = np.asarray(times, dtype=np.float64).reshape(-1)
+    if t.size < 3:
+        raise ValueError(f"{what} needs at least 3 samples to give fs")
+    dt = np.diff(t)
+    step = float(np.median(dt))
+    if not step > 0 or np.max(np.abs(dt - step)) > 1e-3 * step:
+        raise ValueError(
+            f"{what} is not uniformly increasing (median step {step:g} s); "
+            "resample the recording or give fs explicitly"
+        )
+    return 1.0 / step
 
 
 def check_sampling_rate(fs: float, name: str = "fs") -> float:

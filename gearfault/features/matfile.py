@@ -30,6 +30,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from gearfault.features.checks import rate_from_times
+
 __all__ = ["MatChannels", "read_mat_channels"]
 
 _FS_NAMES = {"fs", "sampling_rate", "sample_rate", "samplerate", "sampling_frequency"}
@@ -42,12 +44,12 @@ MatChannels = tuple[tuple[str, ...], NDArray[np.float64], float | None]
 def _variables(path: Path) -> dict[str, NDArray[Any]]:
     """Every top-level numeric array of the file, by name, in file order."""
     from scipy.io import loadmat
-    from scipy.io.matlab import MatReadError
+    from scipy.io.matlab import MatReadError, matfile_version
 
     try:
+        if matfile_version(path)[0] == 2:  # v7.3: an HDF5 file behind a MATLAB header
+            return _hdf5_variables(path)
         raw = loadmat(path, squeeze_me=False, mat_dtype=False)
-    except NotImplementedError:  # scipy: "Please use HDF reader for matlab v7.3 files"
-        return _hdf5_variables(path)
     except (MatReadError, ValueError, TypeError, OSError) as exc:
         raise ValueError(f"{path}: not a readable MATLAB file ({exc})") from None
     out: dict[str, NDArray[Any]] = {}
@@ -83,20 +85,6 @@ def _vector(value: NDArray[Any]) -> NDArray[Any] | None:
     """The array as 1-D when it has exactly one dimension longer than 1, else None."""
     long = [d for d in value.shape if d > 1]
     return value.reshape(-1) if len(long) == 1 else None
-
-
-def _rate_from_time(path: Path, name: str, t: NDArray[Any]) -> float:
-    t = np.asarray(t, dtype=np.float64)
-    if t.size < 3:
-        raise ValueError(f"{path}: time vector {name!r} needs at least 3 samples to give fs")
-    dt = np.diff(t)
-    step = float(np.median(dt))
-    if not step > 0 or np.max(np.abs(dt - step)) > 1e-3 * step:
-        raise ValueError(
-            f"{path}: time vector {name!r} is not uniformly increasing (median step {step:g} s); "
-            "resample the recording or give fs explicitly"
-        )
-    return 1.0 / step
 
 
 def read_mat_channels(path: str | os.PathLike[str]) -> MatChannels:
@@ -150,7 +138,7 @@ def read_mat_channels(path: str | os.PathLike[str]) -> MatChannels:
     if time_name is not None:
         t = vectors.pop(time_name)
         if fs is None:
-            fs = _rate_from_time(p, time_name, t)
+            fs = rate_from_times(t, f"{p}: time vector {time_name!r}")
     if vectors and matrices:
         raise ValueError(
             f"{p}: give either one matrix (samples × channels) or vectors, one per channel; "

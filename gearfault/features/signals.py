@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gearfault.features.checks import as_signal, check_sampling_rate
+from gearfault.features.checks import as_signal, check_sampling_rate, rate_from_times
 from gearfault.features.matfile import MatChannels, read_mat_channels
 
 __all__ = [
@@ -282,16 +282,7 @@ def _fs_from_times(path: Path, name: str, values: list[str]) -> float:
         t = np.array([float(v) for v in values])
     except ValueError as exc:
         raise ValueError(f"{path}: time column {name!r} is not numeric ({exc})") from None
-    if t.size < 3:
-        raise ValueError(f"{path}: time column {name!r} needs at least 3 rows to give fs")
-    dt = np.diff(t)
-    step = float(np.median(dt))
-    if not step > 0 or np.max(np.abs(dt - step)) > 1e-3 * step:
-        raise ValueError(
-            f"{path}: time column {name!r} is not uniformly increasing (median step {step:g} s); "
-            "resample the recording or give fs explicitly"
-        )
-    return 1.0 / step
+    return rate_from_times(t, f"{path}: time column {name!r}")
 
 
 def _csv_chunks(
