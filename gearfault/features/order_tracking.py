@@ -74,25 +74,36 @@ def mesh_phase_angle(
     """
     arr = as_signal(x, "signal")
     z = check_teeth(teeth)
-    p = check_range("mesh_phase_angle", "period", period, 4.0, unit="samples")
     h = check_int("mesh_phase_angle", "harmonic", harmonic, 1)
     hb = check_range("mesh_phase_angle", "half_band", half_band, 0.0, 1.0, lo_open=True)
-    n = arr.size
-    order = h * z
+    return _angle_from_spectrum(np.fft.rfft(arr - arr.mean()), arr.size, z, h, period, hb)
+
+
+def _angle_from_spectrum(
+    spectrum: NDArray[np.complex128],
+    n: int,
+    teeth: int,
+    harmonic: int,
+    period: float,
+    half_band: float,
+) -> NDArray[np.float64]:
+    """:func:`mesh_phase_angle` from the signal's ``rfft`` (``n`` samples), so that tracking
+    again around another period does not transform the signal again."""
+    p = check_range("mesh_phase_angle", "period", period, 4.0, unit="samples")
+    order = harmonic * teeth
     centre = order / p  # cycles per sample
-    low, high = (order - hb) / p, (order + hb) / p
+    low, high = (order - half_band) / p, (order + half_band) / p
     if high >= 0.5:
         raise ValueError(
-            f"mesh harmonic {h} (order {order}) at a period of {p:g} samples lies at "
+            f"mesh harmonic {harmonic} (order {order}) at a period of {p:g} samples lies at "
             f"{centre:g} cycles/sample; its band up to {high:g} must stay below the Nyquist "
             "frequency 0.5: track a lower harmonic"
         )
-    spectrum = np.fft.rfft(arr - arr.mean())
     freqs = np.arange(spectrum.size) / n
     band = (freqs >= low) & (freqs <= high)
     if np.count_nonzero(band) < 1:
         raise ValueError(
-            f"the record ({n} samples) is too short to resolve a band of ±{hb:g} orders"
+            f"the record ({n} samples) is too short to resolve a band of ±{half_band:g} orders"
         )
     analytic_spectrum = np.zeros(n, dtype=np.complex128)
     analytic_spectrum[: spectrum.size][band] = 2.0 * spectrum[band]
@@ -139,6 +150,7 @@ def marks_from_mesh_phase(
     """
     nominal = check_range("marks_from_mesh_phase", "period", period, 4.0, unit="samples")
     theta = mesh_phase_angle(x, teeth, nominal, harmonic=harmonic, half_band=half_band)
+    spectrum = None
     for _ in range(_RECENTRE_PASSES):  # centre the band on the record's mean speed
         mean_period = 2.0 * math.pi * (theta.size - 1) / theta[-1] if theta[-1] > 0 else nominal
         if abs(mean_period - nominal) <= _RECENTRE_TOLERANCE * half_band * nominal / (
@@ -146,7 +158,10 @@ def marks_from_mesh_phase(
         ):
             break
         nominal = mean_period
-        theta = mesh_phase_angle(x, teeth, nominal, harmonic=harmonic, half_band=half_band)
+        if spectrum is None:  # transformed once, only when the band has to move
+            arr = as_signal(x, "signal")
+            spectrum = np.fft.rfft(arr - arr.mean())
+        theta = _angle_from_spectrum(spectrum, theta.size, teeth, harmonic, nominal, half_band)
     n = theta.size
     period = nominal
     edge = min(math.ceil(period), n // 4)
