@@ -15,6 +15,7 @@ from recordings import RECORDINGS as SPECTRAQUEST
 
 from gearfault.cli import main
 from gearfault.diagnosis.evaluate import SectionData, load_sections
+from gearfault.diagnosis.inputs import POINT_LABELS, SECTION_LABELS
 from gearfault.diagnosis.modelfile import load_model
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -142,13 +143,39 @@ def test_train_writes_model_and_card(
 
 
 def test_evaluate_passes_and_fails_the_bar(
-    model: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    model: Path,
+    heldout_diagnosis: tuple[SectionData, Any],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
 ) -> None:
     report = tmp_path / "scores.json"
     rc = main(["evaluate", "--model", str(model), "--data", str(HELDOUT), "--json", str(report)])
     assert rc == 0
     out = capsys.readouterr().out
     assert "| HDBSCAN |" in out
+    # the printed confusion matrices and detections per depth, counted from the library's own
+    # diagnosis of the same set
+    data, diag = heldout_diagnosis
+    pred = np.asarray(diag.point_labels)
+    cells = [
+        " / ".join(str(int(np.sum((data.y == t) & (pred == p)))) for p in POINT_LABELS)
+        for t in POINT_LABELS
+    ]
+    runs = data.runs.loc[np.asarray(diag.section_ids)]
+    truth, called = runs["run_label"].to_numpy(), np.asarray(diag.section_labels)
+    cells += [
+        " / ".join(str(int(np.sum((truth == t) & (called == p)))) for p in SECTION_LABELS)
+        for t in SECTION_LABELS
+    ]
+    assert f"| HDBSCAN | {' | '.join(cells)} |" in out.splitlines()
+    regular = ~runs["chaotic"].to_numpy(dtype=bool)
+    depths = sorted(set(runs["crack_depth"][regular]) - {0.0})
+    found = [
+        f"{int(np.sum(sel & (called == 'faulty')))}/{int(np.sum(sel))}"
+        for sel in (regular & (runs["crack_depth"].to_numpy() == d) for d in depths)
+    ]
+    assert f"| HDBSCAN | {' | '.join(found)} |" in out.splitlines()
+    assert len(depths) == 5 and found[-1] == "20/20"  # 4 mm cracks, all found (notes)
     f1 = json.loads(report.read_text())["held-out heldout_operating"]["clean"]["HDBSCAN"]
     value = f1["points"]["macro_f1"]
     assert (

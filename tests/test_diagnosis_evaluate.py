@@ -27,6 +27,7 @@ from gearfault.diagnosis.evaluate import (
     make_splits,
     score_predictions,
 )
+from gearfault.diagnosis.inputs import SECTION_LABELS
 
 REFERENCE = Path(__file__).resolve().parents[1] / "datasets" / "reference"
 
@@ -114,6 +115,35 @@ def test_point_and_section_metrics_match_hand_counts():
     )
     assert perfect["points"]["macro_f1"] == 1.0
     assert perfect["points"]["adjusted_rand_index"] == 1.0
+
+
+def test_report_gives_the_confusion_matrices_and_detection_by_depth_as_counted():
+    data = synthetic_data(8)  # runs 2k (twin), 2k + 1 (cracked); groups 3 and 7 chaotic
+    point = data.y.copy()
+    point[data.groups == 0] = "fault"  # a healthy run's 420 points called faults
+    point[np.flatnonzero(data.groups == 2)[:40]] = "chaotic"  # 40 periodic points as chaos
+    sec = data.runs["run_label"].to_numpy().astype("<U8").copy()
+    sec[0] = "faulty"  # a false alarm
+    sec[3] = "healthy"  # the 2 mm crack of group 1 missed
+    sec[6] = "faulty"  # a chaotic run called faulty
+    table = format_report(
+        {"split": {"clean": {"M": score_predictions(data, Prediction(point, data.run_ids, sec))}}}
+    )
+    labels = ("periodic", "fault", "chaotic")
+    points = [
+        " / ".join(str(int(np.sum((data.y == t) & (point == p)))) for p in labels) for t in labels
+    ]
+    truth = data.runs["run_label"].to_numpy()
+    runs = [
+        " / ".join(str(int(np.sum((truth == t) & (sec == p)))) for p in SECTION_LABELS)
+        for t in SECTION_LABELS
+    ]
+    assert f"| M | {' | '.join(points + runs)} |" in table.splitlines()
+    assert points[0].endswith(" / 420 / 40")  # the hand count behind the assertion above
+    assert runs == ["5 / 1 / 0", "1 / 5 / 0", "0 / 1 / 3"]
+    # regular cracked runs by depth: groups 0, 6 (1 mm), 1, 4 (2 mm; group 1's missed), 2, 5 (3 mm)
+    assert "| M | 2/2 | 1/2 | 2/2 |" in table.splitlines()
+    assert "| method | 1 mm | 2 mm | 3 mm |" in table.splitlines()
 
 
 def test_smallest_depth_needs_every_deeper_depth_detected():

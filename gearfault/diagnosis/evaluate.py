@@ -513,7 +513,8 @@ def _fmt(v: Any, pct: bool = False) -> str:
 
 
 def format_report(results: dict[str, Any]) -> str:
-    """Markdown tables of :func:`evaluate_methods` output (one per split and noise level)."""
+    """Markdown tables of :func:`evaluate_methods` output, per split and noise level: the scores,
+    the cracked runs found per crack depth and the point and section confusion matrices."""
     lines = []
     for split, by_snr in results.items():
         for snr, by_method in by_snr.items():
@@ -552,7 +553,54 @@ def format_report(results: dict[str, Any]) -> str:
                     f"{_fmt(m['chaos_recognition'], True)} |"
                 )
             lines.append("\nCounts and 95 % Wilson intervals — " + " · ".join(intervals))
+            lines.extend(_depth_table(by_method))
+            lines.extend(_confusion_table(by_method))
     return "\n".join(lines) + "\n"
+
+
+def _depth_table(by_method: Mapping[str, Any]) -> list[str]:
+    """Markdown: regular cracked runs called faulty per crack depth, ``k/n`` per method."""
+    depths = sorted(
+        {key for m in by_method.values() for key in m["detection_by_depth_mm"]}, key=float
+    )
+    if not depths:
+        return []
+    lines = [
+        "\nRegular-motion cracked runs called faulty, by crack depth:\n",
+        "| method | " + " | ".join(f"{d} mm" for d in depths) + " |",
+        "|---|" + "---|" * len(depths),
+    ]
+    for name, m in by_method.items():
+        cells = []
+        for d in depths:
+            rec = m["detection_by_depth_mm"].get(d)
+            cells.append(
+                "–" if rec is None else f"{round(rec['detected'] * rec['runs'])}/{rec['runs']}"
+            )
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def _confusion_table(by_method: Mapping[str, Any]) -> list[str]:
+    """Markdown: the point and section confusion matrices, one row per method.
+
+    Each column is one physical label; its cell ``a / b / c`` counts how the points (or
+    sections) of that label were predicted, in the label order of the caption.
+    """
+    first = next(iter(by_method.values()))
+    point_labels, section_labels = first["points"]["labels"], first["sections"]["labels"]
+    header = [f"{t} points" for t in point_labels] + [f"{t} sections" for t in section_labels]
+    lines = [
+        "\nConfusion matrices (column: the physical label; cell: how many were predicted "
+        f"{' / '.join(point_labels)} for points, {' / '.join(section_labels)} for sections):\n",
+        "| method | " + " | ".join(header) + " |",
+        "|---|" + "---|" * len(header),
+    ]
+    for name, m in by_method.items():
+        rows = m["points"]["confusion"] + m["sections"]["confusion"]
+        cells = [" / ".join(str(int(v)) for v in row) for row in rows]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return lines
 
 
 def format_rate(rate: Mapping[str, Any] | None) -> str:
