@@ -13,7 +13,10 @@
     Whether a crack is visible in a regular mesh section at all: the tooth-lock F test
     (one-way ANOVA of the phase-plane points by phase, over the averaging period the
     diagnosers choose: one or a few revolutions) per held-out set and crack depth; the
-    p-values say what no section classifier can find, whatever its rule.
+    p-values say what no section classifier can find, whatever its rule.  Beside it the
+    same question asked of the run's stored sensor spectrum (8 revolutions, boxcar): is the
+    power on the revolution orders that are no mesh harmonics above the power between them
+    (F test, :func:`spectrum_lock_p`)?
 ``python benchmarks/bench_diagnosis.py --ceiling``
     What the per-point labels of a cracked section would gain from what no section shows:
     the committed reference models' point macro F1 on each held-out set against two oracles
@@ -112,6 +115,37 @@ def real() -> None:
                 )
 
 
+def spectrum_lock_p(orders: Any, amplitude: Any, teeth: int) -> float:
+    """p-value of "no revolution-periodic power" in one stored amplitude spectrum.
+
+    A steady cracked pinion repeats once per revolution, so its signal has lines at every
+    revolution order; a healthy period-1 mesh motion only at the mesh harmonics (multiples of
+    z₁).  Over a whole number of revolutions with a boxcar window, white noise puts χ²₂-
+    distributed power in every bin alike, so the mean power on the revolution orders that are
+    no mesh harmonics over the mean power of the bins between revolution orders is F
+    distributed with (2 n_lines, 2 n_between) degrees of freedom under "no lock".
+
+    Parameters
+    ----------
+    orders : array_like, shape (n_bins,)
+        Bin frequencies in orders of the rotation frequency [-].
+    amplitude : array_like, shape (n_bins,)
+        Amplitude spectrum [sensor unit].
+    teeth : int
+        z₁.
+    """
+    from scipy.stats import f as fisher
+
+    o = np.asarray(orders, dtype=np.float64)
+    power = np.asarray(amplitude, dtype=np.float64) ** 2
+    nearest = np.round(o)
+    on_order = (np.abs(o - nearest) < 1e-6) & (o > 0.5)
+    lines = on_order & (nearest % teeth != 0)
+    between = ~on_order & (o > 0.5)
+    stat = float(power[lines].mean() / power[between].mean())
+    return float(fisher.sf(stat, 2 * int(lines.sum()), 2 * int(between.sum())))
+
+
 def detectability() -> None:
     from scipy.stats import f as fisher
 
@@ -119,17 +153,24 @@ def detectability() -> None:
     from gearfault.diagnosis.inputs import split_sections
     from gearfault.diagnosis.rules import section_descriptors
     from gearfault.diagnosis.scaling import estimate_rate, scale_section
+    from gearfault.simulator.dataset import load_dataset
 
     reference = load_sections(DATASETS / "reference")
     ref_secs = split_sections(reference.X.shape[0], reference.groups, min_rows=5)
     rate = estimate_rate([reference.X[sl] for sl in ref_secs.slices()])
-    print("| set | crack depth [mm] | regular sections | median p | max p | p < 1e-3 |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "| set | crack depth [mm] | regular sections | median p | max p | p < 1e-3 | "
+        "spectrum: median p | spectrum: p < 1e-3 |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
     for name in ("reference", "heldout_operating", "heldout_depth", "heldout_noise"):
         data = load_sections(DATASETS / name)
         secs = split_sections(data.X.shape[0], data.groups, min_rows=5)
         z = int(data.strobes_per_revolution)
+        arrays = load_dataset(DATASETS / name).arrays
+        row_of = {int(r): i for i, r in enumerate(arrays["run_id"])}
         by_depth: dict[float, list[float]] = {}
+        spectral: dict[float, list[float]] = {}
         for sid, sl in zip(secs.ids, secs.slices(), strict=True):
             run = data.runs.loc[sid]
             if bool(run["chaotic"]):
@@ -144,12 +185,17 @@ def detectability() -> None:
                 if np.isfinite(stat)
                 else 0.0
             )
-            by_depth.setdefault(round(float(run["crack_depth"]) * 1e3, 3), []).append(p)
+            depth_mm = round(float(run["crack_depth"]) * 1e3, 3)
+            by_depth.setdefault(depth_mm, []).append(p)
+            spectrum = arrays["spectrum"][row_of[int(sid)]]
+            spectral.setdefault(depth_mm, []).append(
+                spectrum_lock_p(arrays["spectrum_order"], spectrum, z)
+            )
         for depth, ps in sorted(by_depth.items()):
-            a = np.array(ps)
+            a, b = np.array(ps), np.array(spectral[depth])
             print(
                 f"| {name} | {depth:g} | {a.size} | {np.median(a):.2g} | {a.max():.2g} | "
-                f"{np.mean(a < 1e-3):.0%} |"
+                f"{np.mean(a < 1e-3):.0%} | {np.median(b):.2g} | {np.mean(b < 1e-3):.0%} |"
             )
 
 

@@ -370,6 +370,35 @@ def test_strobe_period_is_the_first_exact_lag_that_is_no_whole_revolution():
     assert R.strobe_period(noisy, Z) == 0
 
 
+def test_symmetric_subperiod_tells_a_healthy_period_k_orbit_from_a_crack():
+    """The sub-period test on averaged revolutions of 21 phases (20 revolutions).
+
+    A noisy healthy period-3 orbit is tooth-locked (its phase means differ) but symmetric
+    under a shift by 3 strobes: k = 3.  A noisy crack (one tooth perturbs the revolution, the
+    next ones relax) is locked too and maps onto itself under no shift but z₁: None.  Without
+    within-phase noise the tolerance decides, once each way.
+    """
+    rng = np.random.default_rng(11)
+    n = REVS * Z
+    phase = np.arange(n) % Z
+    period3 = np.array([0.0, 0.05, -0.04])[np.arange(n) % 3][:, None] * DIRECTION[None, :]
+    avg3 = R.average_by_phase(period3 + 0.005 * rng.normal(size=(n, 2)), Z)
+    assert avg3.tooth_locked
+    assert R.symmetric_subperiod(avg3, Z, 1e-3) == 3
+    crack = crack_offsets(0.04, 0.7)[phase][:, None] * DIRECTION[None, :]
+    avg_crack = R.average_by_phase(crack + 0.005 * rng.normal(size=(n, 2)), Z)
+    assert avg_crack.tooth_locked
+    assert R.symmetric_subperiod(avg_crack, Z, 1e-3) is None
+    # noise-free: every phase within the tolerance of its class mean (phase mod 3 or 7)
+    exact = R.average_by_phase(period3, Z)
+    assert exact.within_variance < 1e-30  # rounding only
+    assert R.symmetric_subperiod(exact, Z, 1e-9) == 3
+    exact_crack = R.average_by_phase(crack, Z)
+    assert R.symmetric_subperiod(exact_crack, Z, 1e-3) is None  # the tooth is 0.034 A off
+    assert R.symmetric_subperiod(exact_crack, Z, 0.05) == 3  # a tolerance above the crack
+    assert R.symmetric_subperiod(avg3, None, 1e-3) is None  # no tooth count: no test
+
+
 @pytest.mark.parametrize("model", ["reference-dbscan", "reference-hdbscan"])
 def test_committed_healthy_period_10_run_is_healthy(model):
     """Run 218 of ``heldout_operating``: no crack, period 10 mesh strobes, revolution lag 2.
