@@ -394,7 +394,7 @@ def test_symmetric_subperiod_tells_a_healthy_period_k_orbit_from_a_crack():
     assert exact.within_variance < 1e-30  # rounding only
     assert R.symmetric_subperiod(exact, Z, 1e-9) == 3
     exact_crack = R.average_by_phase(crack, Z)
-    assert R.symmetric_subperiod(exact_crack, Z, 1e-3) is None  # the tooth is 0.034 A off
+    assert R.symmetric_subperiod(exact_crack, Z, 1e-3) is None  # tooth 0: 0.031 A off its mean
     assert R.symmetric_subperiod(exact_crack, Z, 0.05) == 3  # a tolerance above the crack
     assert R.symmetric_subperiod(avg3, None, 1e-3) is None  # no tooth count: no test
 
