@@ -17,6 +17,12 @@
     same question asked of the run's stored sensor spectrum (8 revolutions, boxcar): is the
     power on the revolution orders that are no mesh harmonics above the power between them
     (F test, :func:`spectrum_lock_p`)?
+``python benchmarks/bench_diagnosis.py --spectral-chaos``
+    Whether the stored sensor spectrum tells chaos from measurement noise where the section's
+    predictability test cannot: the spectral flatness of the bins between revolution orders
+    (:func:`between_order_flatness`; white noise gives e^-γ ≈ 0.561 whatever its level) per
+    set and motion state, and the chaos rule with "determinism < τ_d or flatness < τ_f" in
+    place of its determinism test, against the committed rule.
 ``python benchmarks/bench_diagnosis.py --ceiling``
     What the per-point labels of a cracked section would gain from what no section shows:
     the committed reference models' point macro F1 on each held-out set against two oracles
@@ -197,6 +203,94 @@ def detectability() -> None:
                 f"| {name} | {depth:g} | {a.size} | {np.median(a):.2g} | {a.max():.2g} | "
                 f"{np.mean(a < 1e-3):.0%} | {np.median(b):.2g} | {np.mean(b < 1e-3):.0%} |"
             )
+
+
+def between_order_flatness(orders: Any, amplitude: Any) -> float:
+    """Spectral flatness of the bins between revolution orders of one amplitude spectrum.
+
+    Geometric over arithmetic mean of the power in the bins that are no revolution order.  Over
+    a whole number of revolutions with a boxcar window a motion that repeats once per
+    revolution puts no power there, so only measurement noise is left: white noise gives
+    χ²₂-distributed bin powers and a flatness of e^-γ ≈ 0.561 at any level.  A continuous
+    spectrum (chaos) or lines off the revolution orders (a torus, a motion repeating after
+    several revolutions) lower it.
+
+    Parameters
+    ----------
+    orders : array_like, shape (n_bins,)
+        Bin frequencies in orders of the rotation frequency [-].
+    amplitude : array_like, shape (n_bins,)
+        Amplitude spectrum [sensor unit].
+
+    Returns
+    -------
+    float
+        The flatness [-], in (0, 1].
+    """
+    o = np.asarray(orders, dtype=np.float64)
+    power = np.asarray(amplitude, dtype=np.float64) ** 2
+    between = (np.abs(o - np.round(o)) >= 1e-6) & (o > 0.5)
+    p = np.maximum(power[between], np.finfo(np.float64).tiny)
+    return float(np.exp(np.mean(np.log(p))) / np.mean(p))
+
+
+def spectral_chaos(flatness_threshold: float = 0.3) -> None:
+    from gearfault.diagnosis.evaluate import load_sections
+    from gearfault.diagnosis.inputs import split_sections
+    from gearfault.diagnosis.modelfile import load_model
+    from gearfault.diagnosis.rules import section_descriptors
+    from gearfault.diagnosis.scaling import scale_section
+    from gearfault.simulator.dataset import load_dataset
+
+    est = load_model(ROOT / "models" / "reference-hdbscan").estimator
+    rule = est.chaos_rule_
+    rows = []
+    for name in ("reference", "heldout_operating", "heldout_depth", "heldout_noise"):
+        data = load_sections(DATASETS / name)
+        secs = split_sections(data.X.shape[0], data.groups, min_rows=5)
+        arrays = load_dataset(DATASETS / name).arrays
+        row_of = {int(r): i for i, r in enumerate(arrays["run_id"])}
+        for sid, sl in zip(secs.ids, secs.slices(), strict=True):
+            run = data.runs.loc[sid]
+            u = scale_section(data.X[sl], est.scaling_, est.rate_)
+            desc, _ = section_descriptors(
+                u,
+                est.strobes_per_revolution,
+                max_revolution_lag=est.max_revolution_lag,
+                embedding=est.embedding,
+            )
+            flat = between_order_flatness(
+                arrays["spectrum_order"], arrays["spectrum"][row_of[int(sid)]]
+            )
+            base = rule.is_chaotic(desc)
+            variant = (
+                not desc.fixed_point
+                and desc.recurrence > rule.recurrence_threshold
+                and desc.divergence > rule.divergence_threshold
+                and (desc.determinism < rule.determinism_threshold or flat < flatness_threshold)
+            )
+            rows.append((name, str(run["state"]), bool(run["chaotic"]), flat, base, variant))
+    print("| set | state (labels) | runs | flatness: 5 % | median | max |")
+    print("|---|---|---|---|---|---|")
+    for name in dict.fromkeys(r[0] for r in rows):
+        for state in ("periodic", "quasi-periodic", "chaotic"):
+            f = np.array([r[3] for r in rows if r[0] == name and r[1] == state])
+            if f.size:
+                q5, med = np.quantile(f, 0.05), np.median(f)
+                print(f"| {name} | {state} | {f.size} | {q5:.3f} | {med:.3f} | {f.max():.3f} |")
+    print(
+        f"\n| set | chaos recognised: committed rule | with flatness < {flatness_threshold:g} "
+        "| regular called chaotic: committed | with flatness |"
+    )
+    print("|---|---|---|---|---|")
+    for name in dict.fromkeys(r[0] for r in rows):
+        sel = [r for r in rows if r[0] == name]
+        ch = [r for r in sel if r[2]]
+        reg = [r for r in sel if not r[2]]
+        print(
+            f"| {name} | {sum(r[4] for r in ch)}/{len(ch)} | {sum(r[5] for r in ch)}/{len(ch)} "
+            f"| {sum(r[4] for r in reg)}/{len(reg)} | {sum(r[5] for r in reg)}/{len(reg)} |"
+        )
 
 
 def _twin_states(data: Any, rate: float) -> dict[int, tuple[Any, Any, Any]]:
@@ -457,6 +551,7 @@ def main() -> None:
     )
     parser.add_argument("--real", action="store_true")
     parser.add_argument("--detectability", action="store_true")
+    parser.add_argument("--spectral-chaos", action="store_true")
     parser.add_argument("--ceiling", action="store_true")
     parser.add_argument("--noise-training", action="store_true")
     parser.add_argument("--timing", action="store_true")
@@ -468,6 +563,8 @@ def main() -> None:
         real()
     if args.detectability:
         detectability()
+    if args.spectral_chaos:
+        spectral_chaos()
     if args.ceiling:
         ceiling()
         chaos_ceiling()
