@@ -121,6 +121,18 @@ def real() -> None:
                 )
 
 
+def _order_bins(orders: Any, amplitude: Any) -> tuple[Any, Any, Any, Any]:
+    """Power per bin and the split of a stored spectrum's bins above order 0.5.
+
+    Returns the orders [-], the power [sensor unit²], the bins on a revolution order and the
+    bins between revolution orders (boolean masks).
+    """
+    o = np.asarray(orders, dtype=np.float64)
+    power = np.asarray(amplitude, dtype=np.float64) ** 2
+    on_grid = np.abs(o - np.round(o)) < 1e-6
+    return o, power, on_grid & (o > 0.5), ~on_grid & (o > 0.5)
+
+
 def spectrum_lock_p(orders: Any, amplitude: Any, teeth: int) -> float:
     """p-value of "no revolution-periodic power" in one stored amplitude spectrum.
 
@@ -142,12 +154,8 @@ def spectrum_lock_p(orders: Any, amplitude: Any, teeth: int) -> float:
     """
     from scipy.stats import f as fisher
 
-    o = np.asarray(orders, dtype=np.float64)
-    power = np.asarray(amplitude, dtype=np.float64) ** 2
-    nearest = np.round(o)
-    on_order = (np.abs(o - nearest) < 1e-6) & (o > 0.5)
-    lines = on_order & (nearest % teeth != 0)
-    between = ~on_order & (o > 0.5)
+    o, power, on_order, between = _order_bins(orders, amplitude)
+    lines = on_order & (np.round(o) % teeth != 0)
     stat = float(power[lines].mean() / power[between].mean())
     return float(fisher.sf(stat, 2 * int(lines.sum()), 2 * int(between.sum())))
 
@@ -227,9 +235,7 @@ def between_order_flatness(orders: Any, amplitude: Any) -> float:
     float
         The flatness [-], in (0, 1].
     """
-    o = np.asarray(orders, dtype=np.float64)
-    power = np.asarray(amplitude, dtype=np.float64) ** 2
-    between = (np.abs(o - np.round(o)) >= 1e-6) & (o > 0.5)
+    _, power, _, between = _order_bins(orders, amplitude)
     p = np.maximum(power[between], np.finfo(np.float64).tiny)
     return float(np.exp(np.mean(np.log(p))) / np.mean(p))
 
