@@ -250,6 +250,24 @@ def spectral_chaos(flatness_threshold: float = 0.3) -> None:
 
     est = load_model(ROOT / "models" / "reference-hdbscan").estimator
     rule = est.chaos_rule_
+    # calibration: white noise over the stored bins (whole revolutions, boxcar)
+    ref = load_dataset(DATASETS / "reference")
+    orders = np.asarray(ref.arrays["spectrum_order"], dtype=np.float64)
+    revolutions = round(float(1.0 / (orders[1] - orders[0])))
+    per_mesh = int(ref.manifest["recipe"]["sensor"]["samples_per_mesh_period"])
+    samples = revolutions * est.strobes_per_revolution * per_mesh
+    rng = np.random.default_rng(np.random.SeedSequence(20261221))
+    bins = np.round(orders * revolutions).astype(np.int64)
+    white = np.array(
+        [
+            between_order_flatness(orders, np.abs(np.fft.rfft(rng.standard_normal(samples)))[bins])
+            for _ in range(5000)
+        ]
+    )
+    print(
+        f"white noise, {white.size} spectra of {revolutions} revolutions: flatness "
+        f"{white.mean():.4f} ± {white.std():.4f} (min {white.min():.4f}, max {white.max():.4f})\n"
+    )
     rows = []
     for name in ("reference", "heldout_operating", "heldout_depth", "heldout_noise"):
         data = load_sections(DATASETS / name)
