@@ -272,8 +272,20 @@ def test_noise_has_the_stated_snr_and_is_seeded_per_run(tmp_path: Path) -> None:
     # std = AC RMS of the coordinate's trajectory / 10^(20/20); ~4.5 % sampling error at n = 252
     ratio = np.std(noise, axis=0) / (one.row["sensor_rms"] / 10.0)
     assert ratio[1] == pytest.approx(1.0, abs=0.15)  # x1 = v_y1 = the sensor's own quantity
-    assert 0 < ratio[0]  # y1 has its own RMS; only its presence is checked here
     assert one.row["noise_std"] == pytest.approx(one.row["sensor_rms"] / 10.0)
+    # the same run measured as displacement: the sensor RMS is then y1's own, so x0's noise
+    # follows it as x1's followed the velocity (the clean section is the same run's)
+    displacement = load_recipe(
+        tiny_recipe_file(
+            tmp_path, NOISY.replace('quantity = "velocity"', 'quantity = "displacement"')
+        )
+    )
+    shown = D.simulate_run(displacement, displacement.plan()[1])
+    np.testing.assert_array_equal(shown.mesh_clean, one.mesh_clean)
+    y_ratio = np.std(shown.mesh_measured - shown.mesh_clean, axis=0)[0] / (
+        shown.row["sensor_rms"] / 10.0
+    )
+    assert y_ratio == pytest.approx(1.0, abs=0.15)
     # a revolution point is the mesh point z1·k, measured once
     np.testing.assert_array_equal(one.revolution_measured, one.mesh_measured[::21])
     # another run draws other noise

@@ -1,6 +1,7 @@
 """The committed datasets (datasets/reference, datasets/heldout_*): intact, balanced, current.
 
-The slow test regenerates one chunk of each committed set with the current code and compares
+One test regenerates the last chunk of each committed set with the current code (≈ 10 s for
+the four, so it runs by default: the diagnosis tests and the CI gate read these sets) and compares
 it byte for byte with the committed part: it fails when the simulator, the analysis or the
 labelling changed since the sets were generated (then regenerate them, see
 docs/notes/dataset.md).
@@ -69,7 +70,6 @@ def test_heldout_sets_differ_from_the_reference_as_documented() -> None:
     assert all(math.isfinite(v) for v in noise["noise_snr_db"])
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("name", SETS)
 def test_regenerating_a_chunk_reproduces_the_committed_bytes(name: str, tmp_path: Path) -> None:
     ds = _load(name)

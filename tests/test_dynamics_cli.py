@@ -12,6 +12,7 @@ from gearfault.params import Crack, IntegrationOptions, MeshOptions, Operating, 
 from gearfault.plots.response import amplitude_spectrum, plot_response
 from gearfault.simulator.dynamics import Response, simulate
 from gearfault.simulator.dynamics.synthetic import synthetic_stiffness
+from gearfault.simulator.mesh.stiffness import mesh_stiffness
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 STROBE_FIELDS = (
@@ -81,7 +82,6 @@ def test_simulate_command_writes_the_response_in_si(tmp_path, table_csv, capsys)
 
 
 def test_simulate_command_with_the_crack_model_and_strobes_only(tmp_path):
-    mesh_stiffness = pytest.importorskip("gearfault.simulator.mesh.stiffness").mesh_stiffness
     out = tmp_path / "c.npz"
     code = main(
         [

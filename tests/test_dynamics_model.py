@@ -197,13 +197,21 @@ def test_transmission_error_columns_follow_eq_7():
     m = _model(operating=op)
     n = 32
     st = m.stage_table(n)
-    t = np.arange(st.shape[0]) * m.mesh_period / (2 * n)
-    np.testing.assert_allclose(st[:, 2], m.transmission_error(t), rtol=0, atol=1e-17)
+    # Eq. (7) typed from the operating point: e(t) = e0 + er cos(z1 Ω t + φ), mesh frequency
+    # z1 Ω with Ω the pinion speed [rad/s]; ė by differentiating it by hand
+    mesh_w = paper_pair().pinion.teeth * op.speed
+    assert m.mesh_angular_frequency == pytest.approx(mesh_w, rel=1e-15)
+    t = np.arange(st.shape[0]) * (2 * math.pi / mesh_w) / (2 * n)
+    e = op.mean_error + op.error_amplitude * np.cos(mesh_w * t + op.error_phase)
+    e_rate = -op.error_amplitude * mesh_w * np.sin(mesh_w * t + op.error_phase)
+    np.testing.assert_allclose(st[:, 2], e, rtol=0, atol=1e-17)
+    np.testing.assert_allclose(st[:, 3], e_rate, rtol=0, atol=1e-12 * op.error_amplitude * mesh_w)
+    # and ė is the time derivative of e: central difference of the table over one stage
+    h = t[1] - t[0]
+    central = (st[2:, 2] - st[:-2, 2]) / (2 * h)
+    step_error = (mesh_w * h) ** 2 / 6  # relative truncation error of a central difference
     np.testing.assert_allclose(
-        st[:, 3],
-        m.transmission_error_rate(t),
-        rtol=0,
-        atol=1e-12 * op.error_amplitude * m.mesh_angular_frequency,
+        central, st[1:-1, 3], rtol=0, atol=1.1 * step_error * op.error_amplitude * mesh_w
     )
 
 

@@ -22,6 +22,7 @@ from gearfault.simulator.dynamics import (
 )
 from gearfault.simulator.dynamics.model import dead_zone
 from gearfault.simulator.dynamics.synthetic import synthetic_stiffness
+from gearfault.simulator.mesh.stiffness import mesh_stiffness
 from gearfault.simulator.mesh.table import StiffnessTable
 
 PAIR = paper_pair()
@@ -233,7 +234,6 @@ def test_simulate_many_records_failures_and_goes_on(response):
 
 
 def test_scenario_input_builds_the_table():
-    mesh_stiffness = pytest.importorskip("gearfault.simulator.mesh.stiffness").mesh_stiffness
     scenario = Scenario(
         integration=IntegrationOptions(transient_revolutions=1, record_revolutions=1, keep_every=16)
     )

@@ -17,6 +17,7 @@ from pinned import pinned_operating
 from gearfault.params import Crack, IntegrationOptions, MeshOptions, paper_pair
 from gearfault.simulator.dynamics import simulate
 from gearfault.simulator.dynamics.synthetic import synthetic_stiffness
+from gearfault.simulator.mesh.stiffness import mesh_stiffness
 from gearfault.simulator.mesh.table import StiffnessTable
 
 PAIR = paper_pair()
@@ -35,10 +36,6 @@ def _table(source: str, cracked: bool) -> StiffnessTable:
             crack_drop=0.3 if cracked else 0.0,
             crack_width_mesh_periods=CRACK_WIDTH,
         )
-    try:
-        from gearfault.simulator.mesh.stiffness import mesh_stiffness
-    except ImportError:
-        pytest.skip("gearfault.simulator.mesh.stiffness is not available yet")
     crack = Crack(depth=3e-3, angle=math.radians(20.0)) if cracked else None
     return mesh_stiffness(PAIR, crack, MeshOptions())
 
@@ -119,6 +116,16 @@ def test_cracked_run_impacts_once_per_revolution(runs):
         # ... and inside the cracked tooth's window (first CRACK_WIDTH mesh periods of each rev)
         phase = (times - cracked.revolution_strobe_time[0]) % per_rev
         assert np.all(phase < CRACK_WIDTH * per_rev / 21)
+    # where the crack acts: the force departs from the healthy one most while the cracked tooth
+    # is in contact (the mesh periods where the cracked table lies below the healthy one; the
+    # record starts at pinion angle 0 = table angle 0) and relaxes over the following teeth
+    healthy_force = healthy.mesh_force[: samples * 20].reshape(20, samples)
+    per_tooth = np.abs(force - healthy_force).max(axis=0).reshape(21, -1).max(axis=1)
+    loss = _table(source, False).stiffness - _table(source, True).stiffness
+    in_window = np.flatnonzero(loss > 0.01 * loss.max()) * 21 // loss.size
+    assert in_window.min() <= np.argmax(per_tooth) <= in_window.max()
+    # measured: the last 5 mesh periods keep 6 % (synthetic, 30 % dip) / 0.5 % (q = 3 mm) of it
+    assert per_tooth[-5:].mean() < 0.1 * per_tooth.max()
     # the healthy response repeats every mesh period: its per-revolution force maxima spread
     # over the revolution (21 equal peaks), and its peak-to-peak force is lower
     assert np.ptp(cracked.mesh_force) > np.ptp(healthy.mesh_force)

@@ -48,10 +48,14 @@ def test_gaussian_cloud_spread_and_no_recurrence() -> None:
     assert f.spread == pytest.approx(sigma * math.sqrt(2), rel=0.03)
     # independent points one revolution apart: E|p − q|² = 2 spread²  →  error ≈ 1
     assert f.recurrence_error == pytest.approx(1.0, rel=0.05)
-    # P(|p − q| ≤ eps) for q − p ~ N(0, 2σ²I): 1 − exp(−eps² / (4σ²))
-    assert f.recurrence_rate == pytest.approx(1 - math.exp(-(0.003**2) / (4 * sigma**2)), abs=5e-4)
     # peak density 4000/(2πσ²) puts ≈ 0.2 neighbours in an eps-disk: (almost) all noise
     assert f.noise_fraction > 0.99
+    # P(|p − q| ≤ eps) for q − p ~ N(0, 2σ²I): 1 − exp(−eps² / (4σ²)); at eps = σ that is
+    # 0.221, and over the 3 979 pairs one revolution apart the binomial standard error is 0.0066
+    wide = section_features(pts, eps=sigma, strobes_per_revolution=21)
+    expected = 1 - math.exp(-(sigma**2) / (4 * sigma**2))
+    standard_error = math.sqrt(expected * (1 - expected) / (pts.shape[0] - 21))
+    assert wide.recurrence_rate == pytest.approx(expected, abs=4 * standard_error)
 
 
 def test_section_errors() -> None:

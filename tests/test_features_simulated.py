@@ -11,8 +11,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-pytest.importorskip("gearfault.simulator.dynamics.simulate")
-
 from gearfault.features.response import response_signal, response_window_features
 from gearfault.features.speed import estimate_period, revolution_period
 from gearfault.params import (

@@ -68,6 +68,11 @@ def test_textbook_spur_pair_by_hand():
     assert geo.path_of_contact * 1e3 == pytest.approx(9.6545, abs=2e-4)
     assert geo.base_pitch * 1e3 == pytest.approx(5.9043, abs=1e-4)
     assert geo.transverse_contact_ratio == pytest.approx(1.6352, abs=2e-4)
+    # start of active profile: r_SAP1 = √(r_b1² + (a sin α − √(r_a2² − r_b2²))²)
+    #   = √(18.7939² + (20.5212 − 18.7394)²) = 18.8781 mm;
+    # r_SAP2 = √(37.5877² + (20.5212 − 11.4363)²) = 38.6700 mm
+    assert geo.sap_radius_1 * 1e3 == pytest.approx(18.8781, abs=1e-4)
+    assert geo.sap_radius_2 * 1e3 == pytest.approx(38.6700, abs=1e-4)
     assert geo.overlap_ratio == 0.0
     assert geo.base_helix_angle == 0.0
     # tooth half-angle on the base circle: π/(2z) + inv 20° = 0.0785398 + 0.0149044
@@ -88,7 +93,9 @@ def test_profile_shift_raises_working_pressure_angle_and_centre_distance():
     # inv α_w = inv 20° + 2 tan 20° (0.5)/60
     inv_w = G.involute(math.radians(20)) + 2 * math.tan(math.radians(20)) * 0.5 / 60
     assert G.involute(geo.working_pressure_angle) == pytest.approx(inv_w, rel=1e-12)
-    assert geo.centre_distance > 60e-3
+    # solved by hand (Newton on tan α − α): α_w = 22.3167°, a_w = a cos α / cos α_w = 60.9465 mm
+    assert math.degrees(geo.working_pressure_angle) == pytest.approx(22.3167, abs=1e-4)
+    assert geo.centre_distance * 1e3 == pytest.approx(60.9465, abs=1e-4)
     # shifted tip and root radii
     assert geo.tip_radius_1 * 1e3 == pytest.approx(22.6)
     assert geo.root_radius_1 * 1e3 == pytest.approx(18.1)

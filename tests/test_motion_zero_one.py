@@ -72,7 +72,7 @@ def test_strobed_chaotic_flow_gives_k_near_one() -> None:
 
 
 def test_constant_series_is_regular_and_flagged() -> None:
-    result = zero_one_test(np.full(500, 3.0) + 1e-15 * np.arange(500) % 2)
+    result = zero_one_test(np.full(500, 3.0) + 1e-15 * (np.arange(500) % 2))
     assert result.k == 0.0 and result.constant
 
 

@@ -22,6 +22,7 @@ from gearfault.params import Crack, Gear, GearPair, MeshOptions, paper_pair
 from gearfault.simulator.mesh.compliance import (
     crack_section,
     fillet_fit,
+    fillet_specific_compliance,
     involute_point,
     tooth_profile,
     tooth_specific_compliance,
@@ -93,6 +94,39 @@ def test_tooth_compliance_matches_independent_cartesian_reference(pair, which, d
         for key in ("bending", "shear", "axial", "fillet"):
             assert getattr(fast, key)[i] == pytest.approx(ref[key], rel=1e-9)
         assert fast.load_angle[i] == pytest.approx(ref["load_angle"], abs=1e-12)
+
+
+# Sainsot, Velex & Duverger (2004), J. Mech. Des. 126, 748–752: X* = A/θ_f² + B h_f² + C h_f/θ_f
+# + D/θ_f + E h_f + F, typed here from the paper (also as printed in Chaari et al. 2009, Table 1),
+# not imported, so a transcription error in the package's table fails this test
+SAINSOT_TABLE = {
+    "L": (-5.574e-5, -1.9986e-3, -2.3015e-4, 4.7702e-3, 0.0271, 6.8045),
+    "M": (60.111e-5, 28.100e-3, -83.431e-4, -9.9256e-3, 0.1624, 0.9086),
+    "P": (-50.952e-5, 185.50e-3, 0.0538e-4, 53.300e-3, 0.2895, 0.9236),
+    "Q": (-6.2042e-5, 9.0889e-3, -4.0964e-4, 7.8297e-3, -0.1472, 0.6904),
+}
+
+
+@pytest.mark.parametrize("which", ["pinion", "gear"])
+def test_fillet_term_is_sainsots_formula_with_the_published_table(pair, which):
+    """δ_f/F = cos²α₁/(E b)·[L*(u_f/S_f)² + M*(u_f/S_f) + P*(1 + Q* tan²α₁)] per unit width."""
+    profile = tooth_profile(pair.member(which))
+    theta_f, h_f = profile.fillet_angle, profile.root_radius / profile.bore_radius
+    big_l, big_m, big_p, big_q = (
+        a / theta_f**2 + b * h_f**2 + c * h_f / theta_f + d / theta_f + e * h_f + f
+        for a, b, c, d, e, f in (SAINSOT_TABLE[n] for n in "LMPQ")
+    )
+    s_f = 2 * profile.root_radius * theta_f
+    load_angle = np.linspace(0.05, 0.45, 7)
+    u_f = profile.base_radius / np.cos(load_angle) - profile.root_radius
+    expected = (np.cos(load_angle) ** 2 / profile.youngs_modulus) * (
+        big_l * (u_f / s_f) ** 2
+        + big_m * (u_f / s_f)
+        + big_p * (1 + big_q * np.tan(load_angle) ** 2)
+    )
+    np.testing.assert_allclose(
+        fillet_specific_compliance(profile, load_angle), expected, rtol=1e-13
+    )
 
 
 def test_profile_branches_of_the_paper_pair(pair):

@@ -118,5 +118,7 @@ def test_invariant_to_the_slice_count(case):
         warnings.simplefilter("ignore", FilletFitWarning)
         coarse = mesh_stiffness(pair, crack, MeshOptions(slices=30, positions_per_mesh_period=16))
         fine = mesh_stiffness(pair, crack, MeshOptions(slices=120, positions_per_mesh_period=16))
-    assert coarse.mean == pytest.approx(fine.mean, rel=5e-3)
-    np.testing.assert_allclose(coarse.stiffness, fine.stiffness, rtol=2e-2)
+    # second order in the slice count: over 99 random helical pairs the 30-slice table was within
+    # 9.5e-4 of the 120-slice one, mean and pointwise; an O(1/N) slice-end error would be ≈ 1 %
+    assert coarse.mean == pytest.approx(fine.mean, rel=3e-3)
+    np.testing.assert_allclose(coarse.stiffness, fine.stiffness, rtol=5e-3)
