@@ -175,10 +175,11 @@ def test_verdict_rules() -> None:
 
 
 # --------------------------------------------------------------------------------- C1–C3
-def test_stiffness_claims_against_the_stiffness_models_published_numbers() -> None:
+def test_stiffness_claims_against_the_stiffness_models_documented_numbers() -> None:
     """C1 and C3 hold; C2 holds in order but not "ever more slowly" (docs/notes/stiffness.md:
     mean loss 0.138 / 0.343 / 0.629 % at q = 1 / 2 / 3 mm, minimum loss 0.85 / 1.94 / 3.50 %
-    at ν = 15 / 30 / 50°)."""
+    at ν = 15 / 30 / 50°; the model's numbers, not the paper's: the mean losses equal the
+    face integral of the cracked tooth, test_stiffness_convergence)."""
     from gearfault.simulator.mesh.stiffness import mesh_stiffness
 
     pair, mesh = paper_pair(), MeshOptions()

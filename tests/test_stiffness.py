@@ -285,7 +285,8 @@ def test_claim_c1_depth_table2(pair):
     steps = np.diff(mean)
     assert steps[2] > steps[1] > steps[0]
     assert np.diff(low)[2] > np.diff(low)[1]
-    # values of docs/notes/stiffness.md (mean and minimum reductions, %)
+    # values of docs/notes/stiffness.md (mean and minimum reductions, %); the mean losses are
+    # also the exact face integral of the cracked tooth (test_stiffness_convergence)
     np.testing.assert_allclose(100 * np.array(mean[1:]), [0.138, 0.343, 0.629], atol=0.005)
     np.testing.assert_allclose(100 * np.array(low[1:]), [1.19, 2.97, 5.45], atol=0.03)
 

@@ -16,7 +16,7 @@ import pytest
 from scipy.integrate import quad
 
 from gearfault.params import Crack, Gear, GearPair, MeshOptions, paper_pair
-from gearfault.simulator.mesh.compliance import tooth_profile
+from gearfault.simulator.mesh.compliance import crack_section, tooth_profile
 from gearfault.simulator.mesh.reference import reference_pair_compliance
 from gearfault.simulator.mesh.stiffness import (
     contact_path,
@@ -184,6 +184,38 @@ def test_mean_does_not_depend_on_the_helix_for_a_fixed_transverse_geometry():
     np.testing.assert_allclose(means, exact, rtol=2e-4)
     # the ripple is what the helix changes: the spur ripple is by far the largest
     assert ripples[0] > 3 * max(ripples[1:])
+
+
+@pytest.mark.parametrize(("depth", "angle_deg"), [(1e-3, 20.0), (3e-3, 20.0), (1e-3, 50.0)])
+def test_cracked_mean_loss_is_the_face_integral_of_the_cracked_tooth(pair, depth, angle_deg):
+    """A crack through the whole face of one pinion tooth: each tooth passes the path once per
+    revolution, so the mean over a revolution loses exactly (1/z₁)(1 − ∫κ_c du / ∫κ du), with
+    κ_c the cracked tooth pair's stiffness per unit width (independent reference, ligament h_c1).
+    Measured: the sliced table agrees to 5e-5 of the loss (0.13764 / 0.62931 / 0.40380 %)."""
+    path = contact_path(pair)
+    p, g = tooth_profile(pair.pinion), tooth_profile(pair.gear)
+    ligament = crack_section(p, depth, angle_deg * DEG, True).ligament
+    x, w = np.polynomial.legendre.leggauss(40)
+    u = 0.5 * path.length * (x + 1.0)
+
+    def integral(lig: float | None) -> float:
+        kappa = [
+            1.0
+            / reference_pair_compliance(
+                p,
+                g,
+                float(path.pinion_roll_angle(ui)),
+                float(path.gear_roll_angle(ui)),
+                pinion_ligament=lig,
+            )
+            for ui in u
+        ]
+        return 0.5 * path.length * float(np.dot(w, kappa))
+
+    exact = (1.0 - integral(ligament) / integral(None)) / pair.pinion.teeth
+    healthy = mesh_stiffness(pair, None, MeshOptions())
+    cracked = mesh_stiffness(pair, Crack(depth=depth, angle=angle_deg * DEG), MeshOptions())
+    assert 1.0 - cracked.mean / healthy.mean == pytest.approx(exact, rel=3e-4)
 
 
 def test_block_summation_is_exact(pair, monkeypatch):
