@@ -8,13 +8,21 @@ on POSIX and Windows).  A crash leaves either the old file or the new one, never
 from __future__ import annotations
 
 import contextlib
+import gzip
 import hashlib
 import os
 import tempfile
+import zipfile
 from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["atomic_path", "atomic_write_bytes", "atomic_write_text", "sha256_file"]
+__all__ = [
+    "atomic_path",
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "reading",
+    "sha256_file",
+]
 
 
 @contextlib.contextmanager
@@ -26,9 +34,18 @@ def atomic_path(destination: str | os.PathLike[str], suffix: str | None = None) 
     temporary file is removed and ``destination`` is untouched.
     """
     dest = Path(destination)
-    dest.parent.mkdir(parents=True, exist_ok=True)
+    if dest.is_dir():
+        raise IsADirectoryError(f"cannot write {str(dest)!r}: it is a directory")
     sfx = dest.suffix if suffix is None else suffix
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=f".tmp{sfx}", dir=dest.parent)
+    try:
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp_name = tempfile.mkstemp(
+            prefix=f".{dest.name}.", suffix=f".tmp{sfx}", dir=dest.parent
+        )
+    except OSError as exc:  # name the file asked for, not the temporary one
+        error = OSError(f"cannot write {str(dest)!r}: {exc.strerror or exc}")
+        error.errno = exc.errno
+        raise error from exc
     os.close(fd)
     tmp = Path(tmp_name)
     try:
@@ -68,3 +85,28 @@ def sha256_file(path: str | os.PathLike[str], chunk: int = 1 << 20) -> str:
         while block := fh.read(chunk):
             h.update(block)
     return h.hexdigest()
+
+
+@contextlib.contextmanager
+def reading(path: str | os.PathLike[str], what: str) -> Iterator[None]:
+    """Turn a reader's low-level failure on a damaged file into a ``ValueError`` naming the file.
+
+    A truncated gzip or zip (``.csv.gz``, ``.npz``), an empty ``.npy``, a text file given as a
+    binary one or a file that is not UTF-8 make NumPy, gzip and zipfile raise ``EOFError``,
+    ``zipfile.BadZipFile``, ``UnicodeDecodeError`` or a ``ValueError`` about pickled data, none
+    of which says which file.  ``what`` names the expected content ("a recording", "a response
+    file").
+    """
+    try:
+        yield
+    except (EOFError, gzip.BadGzipFile, zipfile.BadZipFile, UnicodeDecodeError) as exc:
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        message = f"{path}: not readable as {what} (truncated or damaged: {reason})"
+        raise ValueError(message) from exc
+    except ValueError as exc:
+        if "pickled" not in str(exc):
+            raise
+        raise ValueError(
+            f"{path}: not readable as {what} (not a NumPy array file, or it holds Python objects, "
+            "which are never loaded)"
+        ) from exc

@@ -173,7 +173,8 @@ def run_tasks(
         Where to run.
     n_workers : int, optional
         Worker processes (loky; default all cores) or workers of the local Dask cluster
-        (default all cores); ignored for a given scheduler and for ``"sequential"``.
+        (default all cores), at most one per task; ignored for a given scheduler and for
+        ``"sequential"``.
     scheduler : str or distributed.Client, optional
         Dask only: a scheduler address (``"tcp://host:8786"``) or a connected client.  None
         starts a ``LocalCluster`` for this call and closes it afterwards.
@@ -215,6 +216,8 @@ def run_tasks(
                 results.append(_run_one(func, i, t, s))
                 bar.update(1)
             return results
+        if workers is not None:
+            workers = min(workers, len(calls))  # no idle processes to start (1 000 would hang)
         if backend == "loky":
             stream = _joblib_stream(func, calls, workers or -1, "loky", batch_size, {})
             return _collect(stream, len(calls), bar)

@@ -148,10 +148,10 @@ def test_simulate_command_errors_are_one_line(tmp_path, table_csv, capsys):
 @pytest.mark.parametrize(
     ("flags", "message"),
     [
-        (["--speed", "0"], "--speed = 0 r/min is out of range; allowed (0, 954930] r/min"),
-        (["--speed", "-100"], "--speed = -100 r/min is out of range; allowed (0, 954930] r/min"),
-        (["--speed", "1e6"], "--speed = 1e+06 r/min is out of range; allowed (0, 954930] r/min"),
-        (["--speed", "nan"], "--speed = nan r/min is out of range; allowed (0, 954930] r/min"),
+        (["--speed", "0"], "--speed = 0 r/min is out of range; allowed (0, 954929.6586] r/min"),
+        (["--speed", "-100"], "--speed = -100 r/min is out of range; allowed (0, 954929.6586] r/min"),
+        (["--speed", "1e6"], "--speed = 1000000 r/min is out of range; allowed (0, 954929.6586] r/min"),
+        (["--speed", "nan"], "--speed = nan r/min is out of range; allowed (0, 954929.6586] r/min"),
         (
             ["--crack-depth", "1e-3", "--crack-angle", "95"],
             "--crack-angle = 95 deg is out of range; allowed (0, 90) deg",

@@ -94,11 +94,11 @@ def test_sweep_command_takes_degrees_for_angles(tmp_path):
         # values typed in r/min or degrees are refused in that unit, naming the flag
         (
             [*"--param speed --from 1000 --to -100 --num 2".split()],
-            "--param speed: --to = -100 r/min is out of range; allowed (0, 954930] r/min",
+            "--param speed: --to = -100 r/min is out of range; allowed (0, 954929.6586] r/min",
         ),
         (
             [*"--param speed --from 0 --to 1000 --num 2".split()],
-            "--param speed: --from = 0 r/min is out of range; allowed (0, 954930] r/min",
+            "--param speed: --from = 0 r/min is out of range; allowed (0, 954929.6586] r/min",
         ),
         (
             [*"--param crack_angle --from 20 --to 95 --num 2 --crack-depths 1e-3".split()],
@@ -114,11 +114,11 @@ def test_sweep_command_takes_degrees_for_angles(tmp_path):
         ),
         (
             [*"--param backlash --from 0 --to 1e-5 --num 2 --speed -5".split()],
-            "--speed = -5 r/min is out of range; allowed (0, 954930] r/min",
+            "--speed = -5 r/min is out of range; allowed (0, 954929.6586] r/min",
         ),
         (
             [*"--param backlash --from 0 --to 1e-5 --num 2 --speed 2e6".split()],
-            "--speed = 2e+06 r/min is out of range; allowed (0, 954930] r/min",
+            "--speed = 2000000 r/min is out of range; allowed (0, 954929.6586] r/min",
         ),
     ],
 )
@@ -136,11 +136,31 @@ def test_sweep_command_with_one_value_ignores_to(tmp_path):
     out = tmp_path / "s"
     code = main(
         ["sweep", "--param", "speed", "--from", "10000", "--to=-1", "--num", "1",
-         "--backend", "sequential", "--out", str(out), "--no-lyapunov", "--no-zero-one", *FAST]
+         "--backend", "sequential", "--out", str(out), "--no-lyapunov", *FAST]
     )  # fmt: skip
     assert code == 0
     res = BifurcationResult.load(out / "sweep.npz")
     np.testing.assert_allclose(res.values, [10000 * 2 * math.pi / 60], rtol=1e-15)
+    assert not res.failures  # classified (by the 0–1 test on its 126 mesh strobes)
+
+
+def test_a_sweep_whose_every_run_failed_exits_2_and_keeps_the_record(tmp_path, capsys):
+    # no Lyapunov exponent and no 0–1 test: the one run (not periodic) cannot be classified
+    out = tmp_path / "s"
+    code = main(
+        ["sweep", "--param", "speed", "--from", "10000", "--to", "10000", "--num", "1",
+         "--backend", "sequential", "--out", str(out), "--no-lyapunov", "--no-zero-one", *FAST]
+    )  # fmt: skip
+    captured = capsys.readouterr()
+    assert code == 2
+    assert captured.err.splitlines() == [
+        f"gearfault: error: every one of the 1 runs failed; their reasons are in {out} "
+        "(first ones printed above)"
+    ]
+    assert "zero_one=False as well" in captured.out
+    assert "note: --speed 10000 was replaced by the swept values" in captured.out
+    res = BifurcationResult.load(out / "sweep.npz")  # the failure is recorded, not lost
+    assert len(res.failures) == 1 and "zero_one=False" in res.failures[0].failure
 
 
 @pytest.mark.parametrize(
@@ -148,11 +168,11 @@ def test_sweep_command_with_one_value_ignores_to(tmp_path):
     [
         (
             [*"--from 1000 --to -100 --num 2".split()],
-            "--to = -100 r/min is out of range; allowed (0, 954930] r/min",
+            "--to = -100 r/min is out of range; allowed (0, 954929.6586] r/min",
         ),
         (
             [*"--from 1e6 --to 2000 --num 2".split()],
-            "--from = 1e+06 r/min is out of range; allowed (0, 954930] r/min",
+            "--from = 1000000 r/min is out of range; allowed (0, 954929.6586] r/min",
         ),
         (
             [*"--from 1000 --to 2000 --num 2 --crack-angle 0".split()],
@@ -223,7 +243,7 @@ def test_the_cli_ranges_in_user_units_are_the_library_ranges(parameter, build):
         try:
             assert user_to_si(parameter, value, "--flag") == si
         except ValueError as exc:
-            assert str(exc).startswith(f"--flag = {value:g} {unit.unit} is out of range; ")
+            assert str(exc).startswith(f"--flag = {value:.10g} {unit.unit} is out of range; ")
             cli_ok = False
         else:
             cli_ok = True

@@ -12,6 +12,7 @@ import argparse
 import dataclasses
 import math
 import os
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -70,8 +71,8 @@ def user_to_si(parameter: str, value: float, flag: str) -> float:
         left = "(" if u.low_open else "["
         right = ")" if u.high_open else "]"
         raise ValueError(
-            f"{flag} = {value:g} {u.unit} is out of range; allowed "
-            f"{left}{u.from_si(u.low):g}, {u.from_si(u.high):g}{right} {u.unit}"
+            f"{flag} = {value:.10g} {u.unit} is out of range; allowed "
+            f"{left}{u.from_si(u.low):.10g}, {u.from_si(u.high):.10g}{right} {u.unit}"
         )
     return si
 
@@ -89,6 +90,50 @@ def checked_output_dir(path: str, flag: str = "--out") -> Path:
     if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
         raise ValueError(f"{flag} {path!r}: cannot write under {str(existing)!r}")
     return out
+
+
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
+"""File types every ``--plot`` accepts (matplotlib's Agg, SVG and PDF writers)."""
+
+
+def checked_output_file(
+    path: str | None, flag: str, suffixes: tuple[str, ...] | None = None
+) -> Path | None:
+    """The output file ``path`` given as ``flag``: checked before any work, not created.
+
+    Refused when it is a directory, when its suffix is not one of ``suffixes`` (if given), or
+    when its directory cannot be created or written to; ``None`` (flag not given) passes.
+    Checking every output first means a command refused on its last output leaves none of
+    the others behind.
+    """
+    if path is None:
+        return None
+    out = Path(path)
+    if not str(path) or out.is_dir():
+        raise ValueError(f"{flag} {str(path)!r}: is a directory, not a file name")
+    if suffixes is not None and out.suffix.lower() not in suffixes:
+        raise ValueError(f"{flag} {str(path)!r}: must end in {', '.join(suffixes)}")
+    checked_output_dir(str(out.parent), flag)
+    existing = next(q for q in (out.absolute().parent, *out.absolute().parents) if q.exists())
+    try:  # permission bits do not tell (root, read-only mounts, /proc): try it
+        with tempfile.TemporaryFile(dir=existing):
+            pass
+    except OSError as exc:
+        raise ValueError(
+            f"{flag} {str(path)!r}: cannot write under {str(existing)!r} ({exc.strerror or exc})"
+        ) from exc
+    return out
+
+
+def check_outputs(args: argparse.Namespace, **suffixes: tuple[str, ...] | None) -> None:
+    """:func:`checked_output_file` for every output option of a command, before any work.
+
+    Keyword names are the options' ``args`` attributes (``plot=FIGURE_SUFFIXES`` checks
+    ``--plot``); the value is the allowed suffixes, or ``None`` for any.
+    """
+    for name, allowed in suffixes.items():
+        value = getattr(args, name, None)
+        checked_output_file(None if value is None else str(value), f"--{name}", allowed)
 
 
 def add_config_argument(parser: argparse.ArgumentParser) -> None:

@@ -8,6 +8,7 @@ from gearfault.cli.common import (
     add_config_argument,
     add_crack_arguments,
     add_operating_arguments,
+    check_outputs,
     scenario_from_args,
 )
 
@@ -23,6 +24,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_outputs(args, out=None)
+
     from gearfault.config import dump_config
 
     scenario = scenario_from_args(args)

@@ -20,6 +20,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from gearfault.cli.common import FIGURE_SUFFIXES, check_outputs
+
 NAME = "diagnose"
 HELP = "label the points and sections of a recording, a response file or a dataset"
 
@@ -54,16 +56,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _response_section(path: Path, coordinates: list[str]) -> Any | None:
-    """The mesh-strobe section of a Response file, or None when ``path`` is not one."""
+def _response_section(path: Path, coordinates: list[str], model_name: str) -> Any:
+    """The mesh-strobe section of a Response file; ``ValueError`` saying why when it is none."""
     import numpy as np
 
     from gearfault.simulator.dynamics import STATE_NAMES, Response
 
     try:
         resp = Response.load(path)
-    except (ValueError, KeyError, OSError):
-        return None
+    except (ValueError, KeyError, OSError) as exc:
+        reason = " ".join(str(exc).split())
+        raise ValueError(
+            f"{reason}; this model ({model_name}) judges Poincaré sections: give a response "
+            ".npz or a dataset directory"
+        ) from exc
     idx = []
     for c in coordinates:
         if c not in STATE_NAMES:
@@ -121,6 +127,8 @@ def recording_options_for(
 
 def run(args: argparse.Namespace) -> int:
     """Diagnose and report."""
+    check_outputs(args, csv=None, json=None, plot=FIGURE_SUFFIXES)
+
     import json
 
     import numpy as np
@@ -151,13 +159,7 @@ def run(args: argparse.Namespace) -> int:
             X, groups = data.X, data.groups
             truth = data.runs["run_label"]
         elif path.suffix == ".npz":
-            section = _response_section(path, coords)
-            if section is None:
-                raise ValueError(
-                    f"{path} is not a response file; this model ({model.path.name}) judges "
-                    "Poincaré sections, not recordings"
-                )
-            X = section
+            X = _response_section(path, coords, model.path.name)
             groups = np.zeros(X.shape[0], dtype=np.int64)
         else:
             raise ValueError(

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import argparse
 
+from gearfault.cli.common import check_outputs
+
 NAME = "evaluate"
 HELP = "score a model on a dataset (held out, or refit on splits); fail under --min-macro-f1"
 
@@ -38,6 +40,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Evaluate and print the Markdown report."""
+    check_outputs(args, json=None)
+
     import json
     import sys
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from gearfault.cli.common import check_outputs
+
 NAME = "features"
 HELP = "condition indicators (TSA, FM4, NA4, sidebands, …) of a recording, per window"
 
@@ -82,6 +84,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Compute the windows' indicators and write them to ``--out``."""
+    check_outputs(args, out=None)
+
     import csv
 
     from gearfault.cli._speed import (

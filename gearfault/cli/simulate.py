@@ -6,9 +6,11 @@ import argparse
 from typing import Any
 
 from gearfault.cli.common import (
+    FIGURE_SUFFIXES,
     add_config_argument,
     add_crack_arguments,
     add_operating_arguments,
+    check_outputs,
     scenario_from_args,
 )
 
@@ -68,13 +70,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_outputs(args, out=(".npz",), plot=FIGURE_SUFFIXES)
+
     import dataclasses
 
     from gearfault.simulator.dynamics.simulate import simulate, stiffness_for
     from gearfault.simulator.mesh.table import StiffnessTable
 
-    if not str(args.out).endswith(".npz"):
-        raise ValueError(f"--out {args.out!r}: the response file must end in .npz")
     scenario = scenario_from_args(args)
     changes: dict[str, Any] = {}
     for flag, name in (
@@ -93,6 +95,13 @@ def run(args: argparse.Namespace) -> int:
         dataclasses.replace(scenario.integration, **changes) if changes else scenario.integration
     )
     if args.stiffness_csv:
+        if scenario.crack is not None and scenario.crack.depth > 0:
+            raise ValueError(
+                f"--stiffness-csv {args.stiffness_csv!r} gives the whole stiffness table, cracked "
+                f"or not; a crack (depth {scenario.crack.depth:g} m, from --crack-* or --config) "
+                "cannot be applied to it and would be recorded for a run it did not shape: drop "
+                "one of them"
+            )
         table = StiffnessTable.from_csv(args.stiffness_csv, pinion_teeth=scenario.pair.pinion.teeth)
     else:
         table = stiffness_for(scenario.pair, scenario.crack, scenario.mesh)

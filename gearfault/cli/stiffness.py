@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import argparse
 
-from gearfault.cli.common import add_config_argument, add_crack_arguments, scenario_from_args
+from gearfault.cli.common import (
+    FIGURE_SUFFIXES,
+    add_config_argument,
+    add_crack_arguments,
+    check_outputs,
+    scenario_from_args,
+)
 
 NAME = "stiffness"
 HELP = "compute the time-varying mesh stiffness over one pinion revolution (CSV, optional plot)"
@@ -37,6 +43,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_outputs(args, out=None, plot=FIGURE_SUFFIXES, figure5=FIGURE_SUFFIXES)
+
     import dataclasses
     import math
 

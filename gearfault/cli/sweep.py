@@ -8,12 +8,15 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from typing import Any
 
 from gearfault.cli.common import (
+    FIGURE_SUFFIXES,
     add_config_argument,
     add_crack_arguments,
     add_operating_arguments,
+    check_outputs,
     checked_output_dir,
     scenario_from_args,
     user_to_si,
@@ -21,6 +24,44 @@ from gearfault.cli.common import (
 
 NAME = "sweep"
 HELP = "bifurcation diagram: strobe points and motion state over one parameter (parallel)"
+
+
+# the flag that would set each sweepable parameter: (args attribute, flag)
+_OWN_FLAG: dict[str, tuple[str, str]] = {
+    "speed": ("speed", "--speed"),
+    "input_torque": ("torque", "--torque"),
+    "backlash": ("backlash", "--backlash"),
+    "error_amplitude": ("error_amplitude", "--error-amplitude"),
+    "mean_error": ("mean_error", "--mean-error"),
+    "mesh_damping_ratio": ("damping_ratio", "--damping-ratio"),
+    "bearing_damping_ratio": ("bearing_damping_ratio", "--bearing-damping-ratio"),
+    "crack_depth": ("crack_depth", "--crack-depth"),
+    "crack_angle": ("crack_angle", "--crack-angle"),
+    "crack_tooth": ("crack_tooth", "--crack-tooth"),
+}
+
+
+def swept_flag_note(args: argparse.Namespace, name: str) -> str:
+    """A line for the summary when a flag set the very parameter a sweep varies: the swept
+    values replace it (a shared list of operating flags may well hold it; dropping it
+    silently would mislead).  Empty when there is none."""
+    attr, flag = _OWN_FLAG.get(name, ("", ""))
+    value = getattr(args, attr, None) if attr else None
+    if value is None:
+        return ""
+    return f"  note: {flag} {value:g} was replaced by the swept values (--from/--to)"
+
+
+def all_failed(failed: int, total: int, out: Any) -> int:
+    """Exit code of a sweep: 2 with one line on stderr when every run failed, else 0."""
+    if total and failed == total:
+        print(
+            f"gearfault: error: every one of the {total} runs failed; their reasons are in "
+            f"{out} (first ones printed above)",
+            file=sys.stderr,
+        )
+        return 2
+    return 0
 
 
 def parse_depths(text: str) -> tuple[float, ...]:
@@ -108,9 +149,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--num", type=int, required=True, metavar="N", help="number of values")
     parser.add_argument(
         "--crack-depths",
-        default="0",
         metavar="LIST",
-        help="comma-separated crack depths [m], e.g. 0,1e-3,2e-3 (default 0)",
+        help="comma-separated crack depths [m] of the curves, e.g. 0,1e-3,2e-3 (default 0)",
     )
     parser.add_argument(
         "--continuation",
@@ -147,6 +187,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_outputs(args, plot=FIGURE_SUFFIXES)
+
     import dataclasses
     import time
 
@@ -172,7 +214,23 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise ValueError(f"--param {name}: {exc}") from exc
     values = np.linspace(first, last, args.num)
-    depths = parse_depths(args.crack_depths)
+    note = swept_flag_note(args, name)
+    if args.crack_depth is not None and name != "crack_depth":
+        raise ValueError(
+            "--crack-depth is not used by sweep: give the crack depths of the curves with "
+            "--crack-depths (e.g. 0,3e-3)"
+        )
+    if name == "crack_depth" and args.crack_depths is not None:
+        raise ValueError(
+            "--crack-depths gives one curve per depth; with --param crack_depth the depth is "
+            "what --from/--to sweep: drop --crack-depths"
+        )
+    depths = parse_depths("0" if args.crack_depths is None else args.crack_depths)
+    if name in ("crack_angle", "crack_tooth") and not any(d > 0 for d in depths):
+        raise ValueError(
+            f"--param {name} varies the crack, but every curve is uncracked (--crack-depths "
+            f"{args.crack_depths or '0'}): give a depth > 0, e.g. --crack-depths 0,3e-3"
+        )
     out = checked_output_dir(args.out)
     start = time.perf_counter()
     result = bifurcation_sweep(
@@ -214,9 +272,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {label}: {text}")
     for p in result.failures[:5]:
         print(f"  failed at {p.value:g} {unit}: {p.failure[:200]}")
+    if note:
+        print(note)
     if args.plot:
         from gearfault.plots.bifurcation import plot_bifurcation
 
         plot_bifurcation(result, args.plot, layout=args.layout)
         print(f"wrote {args.plot}")
-    return 0
+    return all_failed(len(result.failures), len(frame), out)

@@ -106,10 +106,30 @@ def _estimator(args: argparse.Namespace, **kw: object) -> object:
 
 def run(args: argparse.Namespace) -> int:
     """Fit, score the held-out sets, write the model."""
+    from pathlib import Path
+
     import numpy as np
 
     from gearfault import __version__
-    from gearfault.diagnosis.modelfile import save_model
+    from gearfault.cli.common import checked_output_file
+    from gearfault.diagnosis.modelfile import model_paths, save_model
+
+    for path in model_paths(args.out):  # both files, before the fit: never one without the other
+        checked_output_file(str(path), "--out")
+    if args.recordings is not None:
+        for flag, given in (
+            ("--section", args.section != "mesh"),
+            ("--healthy-only", args.healthy_only),
+            ("--heldout", bool(args.heldout)),
+        ):
+            if given:
+                raise ValueError(
+                    f"{flag} applies to --data (Poincaré sections); a recordings model is "
+                    "trained on healthy windows; judge recordings with `gearfault diagnose`"
+                )
+    for held in args.heldout:
+        if not Path(held).is_dir():
+            raise ValueError(f"--heldout {held!r}: no such dataset directory")
 
     card: dict[str, object] = {"created_with": f"gearfault {__version__}", "method": args.method}
     if args.data is not None:

@@ -5,9 +5,11 @@ from __future__ import annotations
 import argparse
 
 from gearfault.cli.common import (
+    FIGURE_SUFFIXES,
     add_config_argument,
     add_crack_arguments,
     add_operating_arguments,
+    check_outputs,
     checked_output_dir,
     scenario_from_args,
     user_to_si,
@@ -15,9 +17,11 @@ from gearfault.cli.common import (
 from gearfault.cli.sweep import (
     add_execution_arguments,
     add_integration_arguments,
+    all_failed,
     check_workers,
     integration_changes,
     parse_depths,
+    swept_flag_note,
 )
 
 NAME = "waterfall"
@@ -54,6 +58,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_outputs(args, plot=FIGURE_SUFFIXES)
+
     import dataclasses
     import math
     import time
@@ -66,6 +72,12 @@ def run(args: argparse.Namespace) -> int:
     if args.num < 1:
         raise ValueError(f"--num = {args.num} is out of range; allowed >= 1")
     check_workers(args)
+    note = swept_flag_note(args, "speed")
+    if args.crack_depth is not None:
+        raise ValueError(
+            "--crack-depth is not used by waterfall: give the crack depths with --crack-depths "
+            "(e.g. 0,4e-3)"
+        )
     scenario = scenario_from_args(args)
     changes = integration_changes(args)
     if changes:
@@ -115,9 +127,11 @@ def run(args: argparse.Namespace) -> int:
     print(f"  linear model (healthy mean stiffness): {modes}")
     for line in result.failures[:5]:
         print(f"  failed: {line[:200]}")
+    if note:
+        print(note)
     if args.plot:
         from gearfault.plots.waterfall import plot_waterfall
 
         plot_waterfall(result, args.plot, style=args.style)
         print(f"wrote {args.plot}")
-    return 0
+    return all_failed(len(result.failures), speeds.size * len(result.crack_depths), out)

@@ -228,7 +228,10 @@ def make_splits(data: SectionData, spec: str, seed: int = 0) -> list[Split]:
         return tuple(int(r) for r in runs.index[group.isin(groups)])
 
     if kind == "grouped":
-        k = int(arg) if arg else 5
+        try:
+            k = int(arg) if arg else 5
+        except ValueError as exc:
+            raise ValueError(f"grouped:{arg}: K must be a whole number of folds") from exc
         if not 2 <= k <= uniq.size:
             raise ValueError(f"grouped:{k} needs 2 ≤ K ≤ {uniq.size} (operating-point groups)")
         order = np.random.default_rng(seed).permutation(uniq)
@@ -266,7 +269,14 @@ def make_splits(data: SectionData, spec: str, seed: int = 0) -> list[Split]:
         )
         return [Split(name, side(tr), side(te))]
     if kind == "noise":
-        levels = tuple(float(v) for v in arg.split(",")) if arg else (40.0, 30.0, 20.0)
+        try:
+            levels = tuple(float(v) for v in arg.split(",")) if arg else (40.0, 30.0, 20.0)
+        except ValueError as exc:
+            raise ValueError(
+                f"noise:{arg}: give comma-separated SNRs [dB], e.g. noise:40,30"
+            ) from exc
+        if not all(math.isfinite(v) for v in levels):
+            raise ValueError(f"noise:{arg}: every SNR must be a finite number of dB")
         order = np.random.default_rng(seed).permutation(uniq)
         half = order[: uniq.size // 2]
         return [

@@ -32,6 +32,7 @@ from numpy.typing import NDArray
 
 from gearfault.features.checks import as_signal, check_sampling_rate, rate_from_times
 from gearfault.features.matfile import MatChannels, read_mat_channels
+from gearfault.fileio import reading
 
 __all__ = [
     "DEFAULT_CHUNK_SAMPLES",
@@ -231,6 +232,11 @@ def _sniff_csv(path: Path, delimiter: str | None, header: bool | None) -> _CsvLa
     if not lines:
         raise ValueError(f"{path}: the file holds no data rows")
     if delimiter is not None:
+        if delimiter not in {" ", "whitespace"} and len(delimiter) != 1:
+            raise ValueError(
+                f"delimiter = {delimiter!r} is not allowed; a CSV field delimiter is one "
+                "character, or ' ' / 'whitespace' for any run of whitespace"
+            )
         sep = r"\s+" if delimiter in {" ", "whitespace"} else delimiter
     else:
         sep = _guess_delimiter(lines)
@@ -413,6 +419,11 @@ def probe_recording(
         that is not a number).
     """
     p = _check_path(path)
+    with reading(p, "a recording"):
+        return _probe(p, delimiter, header)
+
+
+def _probe(p: Path, delimiter: str | None, header: bool | None) -> RecordingInfo:
     fmt = _format_of(p)
     if fmt == "csv":
         lay = _sniff_csv(p, delimiter, header)
@@ -464,10 +475,11 @@ def iter_recording_chunks(
     cols = resolve_channels(info.channels, channels, source=str(p))
     names = [info.channels[i] for i in cols]
     offset = 0
-    for block in _raw_chunks(p, info, cols, chunk_samples, delimiter, header):
-        _check_block_finite(block, names, offset, p)
-        offset += block.shape[0]
-        yield block
+    with reading(p, "a recording"):
+        for block in _raw_chunks(p, info, cols, chunk_samples, delimiter, header):
+            _check_block_finite(block, names, offset, p)
+            offset += block.shape[0]
+            yield block
     if offset == 0:
         raise ValueError(f"{p}: the recording holds no samples")
 

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from gearfault.fileio import reading
 from gearfault.report.figures import (
     confusion_matrix_png,
     figure_png,
@@ -270,7 +271,7 @@ def _recorded_versions(root: Path) -> list[tuple[str, str]]:
             continue
     for path in _files(root, "responses/*.npz"):
         try:
-            with np.load(path, allow_pickle=False) as data:  # reads only this member
+            with reading(path, "a response file"), np.load(path, allow_pickle=False) as data:
                 meta = json.loads(str(data["parameters_json"]))
             out.append((str(path.relative_to(root)), str(meta["gearfault_version"])))
         except (OSError, ValueError, KeyError, TypeError):

@@ -65,6 +65,7 @@ from gearfault.simulator.motion import (
 
 __all__ = [
     "DEFAULT_ALIGNMENT_REVOLUTIONS",
+    "ZERO_ONE_MIN_STROBES",
     "RunAnalysis",
     "analyse_run",
     "analysis_scale",
@@ -82,6 +83,9 @@ SCALE_SAMPLES_PER_MESH_PERIOD = 32
 scale) when no series is stored."""
 
 N_BLOCKS = 10
+
+ZERO_ONE_MIN_STROBES = 100
+"""Mesh strobes the 0–1 test needs before it is used (its n_cut = N/10 lags must be ≥ 10)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -792,7 +796,9 @@ def analyse_run(
     if not mesh_repeats and revolution.period is not None:
         mesh_max_period = max(max_period, z1 * revolution.period)
     want_lyapunov = lyapunov is True or (lyapunov == "auto" and not periodic)
-    use_zero_one = (zero_one is True or (zero_one == "auto" and not periodic)) and n_mesh >= 100
+    use_zero_one = (zero_one is True or (zero_one == "auto" and not periodic)) and (
+        n_mesh >= ZERO_ONE_MIN_STROBES
+    )
 
     # largest Lyapunov exponent (tangent of the discrete RK4 map, renormalised per mesh period)
     root = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
@@ -820,10 +826,15 @@ def analyse_run(
 
     # classification
     if not periodic and not use_zero_one and estimate is None:
+        why = (
+            "zero_one=False as well"
+            if zero_one is False
+            else f"it needs at least {ZERO_ONE_MIN_STROBES} mesh strobes (got {n_mesh}; raise "
+            "record_revolutions)"
+        )
         raise ValueError(
             "the strobes are not periodic and there is no evidence on chaos: with "
-            "lyapunov=False the 0–1 test decides, and it needs zero_one=True and at least 100 "
-            f"mesh strobes (got {n_mesh}; raise record_revolutions)"
+            f"lyapunov=False the 0–1 test decides, and {why}"
         )
     if (
         not use_zero_one
@@ -833,7 +844,7 @@ def analyse_run(
         is None
     ):
         # revolution-periodic but not within the mesh record: K is the only evidence left
-        use_zero_one = n_mesh >= 100
+        use_zero_one = n_mesh >= ZERO_ONE_MIN_STROBES
     motion = classify_motion(
         mesh_u,
         scale=scale,

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gearfault.fileio import atomic_path
+from gearfault.fileio import atomic_path, reading
 from gearfault.simulator.dynamics.model import DOF_NAMES, N_DOF, N_STATE, STATE_NAMES
 
 __all__ = ["RESPONSE_FORMAT_VERSION", "Response"]
@@ -228,7 +228,7 @@ class Response:
         p = Path(path)
         if not p.is_file():
             raise ValueError(f"response file {str(p)!r} does not exist")
-        with np.load(p, allow_pickle=False) as data:
+        with reading(p, "a response file"), np.load(p, allow_pickle=False) as data:
             missing = [n for n in (*_ARRAY_FIELDS, "parameters_json") if n not in data.files]
             if missing:
                 raise ValueError(f"{str(p)!r} is not a gearfault response: missing {missing}")

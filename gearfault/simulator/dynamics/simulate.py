@@ -206,16 +206,29 @@ class _Run:
     steady_period: int
 
 
-def _diverged(model: DynamicModel, u: FloatArray, limit: float) -> str:
-    if not np.all(np.isfinite(u)):
-        return "the state is no longer finite (NaN or overflow)"
-    worst = int(np.argmax(np.abs(u[:N_DOF])))
+RK4_STABILITY_LIMIT = 2.0 * math.sqrt(2.0)
+"""|ω h| on the imaginary axis beyond which classical RK4 amplifies an undamped mode."""
+
+
+def _diverged(model: DynamicModel, u: FloatArray, limit: float, steps: int | None = None) -> str:
     omega_h = model.largest_angular_frequency() * model.mesh_period
-    return (
-        f"runaway amplitude: |{('y1', 'z1', 'y2', 'z2', 'x')[worst]}| = "
-        f"{abs(u[worst]):.4g} m exceeds {limit:.4g} m "
-        f"(largest natural angular frequency × mesh period = {omega_h:.4g} rad)"
-    )
+    if not np.all(np.isfinite(u)):
+        what = "the state is no longer finite (NaN or overflow)"
+    else:
+        worst = int(np.argmax(np.abs(u[:N_DOF])))
+        what = (
+            f"runaway amplitude: |{('y1', 'z1', 'y2', 'z2', 'x')[worst]}| = "
+            f"{abs(u[worst]):.4g} m exceeds {limit:.4g} m "
+            f"(largest natural angular frequency × mesh period = {omega_h:.4g} rad)"
+        )
+    if steps is not None and omega_h / steps > RK4_STABILITY_LIMIT:
+        need = math.ceil(omega_h / 2.0)  # ω h ≤ 2, inside the stability limit with a margin
+        what += (
+            f"; the fixed RK4 step is unstable here (ω_max h = {omega_h / steps:.3g} > "
+            f"{RK4_STABILITY_LIMIT:.3g}, as at low speed): use steps_per_mesh_period ≥ {need} "
+            "(--steps-per-mesh-period)"
+        )
+    return what
 
 
 def _run_fast(
@@ -258,7 +271,7 @@ def _run_fast(
         int(A.STEADY_STATE_CONFIRMATIONS.value),
     )
     if status == K.DIVERGED:
-        raise SimulationDiverged(_diverged(model, u, limit), params, step * h)
+        raise SimulationDiverged(_diverged(model, u, limit, n), params, step * h)
     steady_period = 0
     if status == K.STEADY:
         steady_period = _repeat_period(rev_u[:n_rev], tol, int(A.STEADY_STATE_MAX_PERIOD.value))
@@ -295,7 +308,7 @@ def _run_fast(
         1,
     )
     if status == K.DIVERGED:
-        raise SimulationDiverged(_diverged(model, u, limit), params, step * h)
+        raise SimulationDiverged(_diverged(model, u, limit, n), params, step * h)
     return _Run(
         ser_i[:n_ser],
         ser_u[:n_ser],

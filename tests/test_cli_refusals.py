@@ -1,0 +1,188 @@
+"""What a bad invocation gets: one line on stderr, exit code 2, nothing left behind.
+
+Each case here was found by running the CLI against damaged files, impossible outputs and
+conflicting options (session 9): they used to end in a traceback, a hang, a silently ignored
+option, or output written before the error.
+"""
+
+from __future__ import annotations
+
+import gzip
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import gearfault.parallel as parallel
+from gearfault.cli import main
+from gearfault.fileio import atomic_write_text
+
+ROOT = Path(__file__).resolve().parents[1]
+MODEL = ROOT / "models" / "reference-dbscan.json"
+
+
+def _one_line_error(capsys: pytest.CaptureFixture[str], code: int) -> str:
+    err = capsys.readouterr().err
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("gearfault: error: "), err
+    return lines[0]
+
+
+def _recording(path: Path, n: int = 4000) -> Path:
+    t = np.arange(n) / 8000.0
+    x = np.sin(2 * math.pi * 400 * t) + 0.1 * np.sin(2 * math.pi * 20 * t)
+    path.write_text("t,a1\n" + "".join(f"{a:.6f},{b:.6f}\n" for a, b in zip(t, x, strict=True)))
+    return path
+
+
+# ------------------------------------------------------------------------------ damaged inputs
+def test_a_truncated_gzip_recording_names_the_file(tmp_path, capsys):
+    whole = gzip.compress(_recording(tmp_path / "r.csv").read_bytes())
+    bad = tmp_path / "cut.csv.gz"
+    bad.write_bytes(whole[: len(whole) // 2])
+    code = main(["features", str(bad), "--rpm", "1200", "--teeth", "20", "--out", "f.csv"])
+    line = _one_line_error(capsys, code)
+    assert f"{bad}: not readable as a recording (truncated or damaged" in line
+
+
+@pytest.mark.parametrize("content", [b"", b"not a zip at all", b"PK\x03\x04 truncated"])
+def test_a_damaged_npz_is_refused_as_a_recording_and_as_a_response(tmp_path, capsys, content):
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(content)
+    code = main(["features", str(bad), "--rpm", "1200", "--teeth", "20", "--out", "f.csv"])
+    assert f"{bad}: not readable as a recording" in _one_line_error(capsys, code)
+    code = main(["diagnose", str(bad), "--model", str(MODEL)])
+    line = _one_line_error(capsys, code)
+    assert f"{bad}: not readable as a response file" in line and "Poincaré sections" in line
+
+
+def test_a_csv_delimiter_is_one_character(tmp_path, capsys):
+    rec = _recording(tmp_path / "r.csv")
+    code = main(
+        ["features", str(rec), "--rpm", "1200", "--teeth", "20", "--delimiter", ",,",
+         "--out", str(rec.with_name("f.csv"))]
+    )  # fmt: skip
+    assert "delimiter = ',,' is not allowed" in _one_line_error(capsys, code)
+
+
+def test_report_lists_an_empty_response_file_instead_of_failing(tmp_path, capsys):
+    (tmp_path / "responses").mkdir()
+    (tmp_path / "responses" / "empty.npz").write_bytes(b"")
+    assert main(["report", str(tmp_path)]) == 0
+    assert (tmp_path / "report.html").stat().st_size > 0
+
+
+# ------------------------------------------------------------------------- outputs, up front
+def test_a_bad_plot_name_leaves_no_table_behind(tmp_path, capsys):
+    out = tmp_path / "k.csv"
+    code = main(["stiffness", "--out", str(out), "--plot", str(tmp_path / "k.xyz")])
+    line = _one_line_error(capsys, code)
+    assert "--plot" in line and "must end in .png, .svg, .pdf" in line
+    assert not out.exists()
+
+
+def test_diagnose_checks_every_output_before_writing_any(tmp_path, capsys):
+    csv, js = tmp_path / "d.csv", tmp_path / "d.json"
+    code = main(
+        ["diagnose", str(ROOT / "datasets" / "heldout_depth"), "--model", str(MODEL),
+         "--csv", str(csv), "--json", str(js), "--plot", str(tmp_path / "p.xyz")]
+    )  # fmt: skip
+    assert "--plot" in _one_line_error(capsys, code)
+    assert not csv.exists() and not js.exists()
+
+
+def test_train_refuses_an_unwritable_model_before_the_fit(tmp_path, capsys):
+    (tmp_path / "m.json").mkdir()  # the JSON half cannot be written
+    code = main(
+        ["train", "--data", str(ROOT / "datasets" / "reference"), "--method", "dbscan",
+         "--out", str(tmp_path / "m")]
+    )  # fmt: skip
+    assert "is a directory" in _one_line_error(capsys, code)
+    assert not (tmp_path / "m.npz").exists()
+
+
+def test_train_on_recordings_refuses_the_section_options(tmp_path, capsys):
+    rec = _recording(tmp_path / "r.csv")
+    code = main(
+        ["train", "--recordings", str(rec), "--method", "dbscan", "--heldout",
+         str(ROOT / "datasets" / "heldout_depth"), "--out", str(tmp_path / "m")]
+    )  # fmt: skip
+    assert "--heldout applies to --data" in _one_line_error(capsys, code)
+
+
+def test_an_unwritable_destination_is_named_not_its_temporary_file(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    with pytest.raises(OSError, match=f"cannot write '{blocker}/out.txt'") as info:
+        atomic_write_text(blocker / "out.txt", "y")  # its 'directory' is a file
+    assert ".tmp" not in str(info.value)
+
+
+# ------------------------------------------------------------------------ conflicting options
+def test_simulate_refuses_a_crack_on_a_given_stiffness_table(tmp_path, capsys):
+    table = tmp_path / "k.csv"
+    assert main(["stiffness", "--out", str(table)]) == 0
+    capsys.readouterr()
+    code = main(
+        ["simulate", "--stiffness-csv", str(table), "--crack-depth", "3e-3",
+         "--out", str(tmp_path / "r.npz")]
+    )  # fmt: skip
+    assert "cannot be applied to it" in _one_line_error(capsys, code)
+    assert not (tmp_path / "r.npz").exists()
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--param", "backlash", "--crack-depth", "3e-3"], "--crack-depth is not used by sweep"),
+        (["--param", "crack_tooth"], "every curve is uncracked"),
+        (["--param", "crack_depth", "--crack-depths", "0,1e-3"], "drop --crack-depths"),
+    ],
+)
+def test_sweep_refuses_crack_options_it_would_ignore(tmp_path, capsys, flags, message):
+    code = main(
+        ["sweep", *flags, "--from", "0", "--to", "1", "--num", "2", "--out", str(tmp_path / "s")]
+    )
+    assert message in _one_line_error(capsys, code)
+    assert not (tmp_path / "s").exists()
+
+
+@pytest.mark.parametrize(
+    ("split", "message"),
+    [("noise:nan", "every SNR must be a finite number"), ("grouped:abc", "whole number")],
+)
+def test_evaluate_refuses_a_malformed_split(capsys, split, message):
+    code = main(
+        ["evaluate", "--model", str(MODEL), "--data", str(ROOT / "datasets" / "reference"),
+         "--split", split]
+    )  # fmt: skip
+    assert message in _one_line_error(capsys, code)
+
+
+# ------------------------------------------------------------------------------ runs and steps
+def test_no_more_workers_than_tasks_are_started(monkeypatch):
+    seen = []
+    real = parallel._joblib_stream
+
+    def spy(func, calls, n_jobs, *rest):  # type: ignore[no-untyped-def]
+        seen.append(n_jobs)
+        return real(func, calls, n_jobs, *rest)
+
+    monkeypatch.setattr(parallel, "_joblib_stream", spy)
+    out = parallel.run_tasks(abs, [-1, -2], n_workers=1000, progress=False)
+    assert [r.value for r in out] == [1, 2] and seen == [2]
+
+
+def test_an_unstable_step_says_how_many_steps_it_needs(tmp_path, capsys):
+    # 300 r/min: a mesh period of 9.5 ms and the 9 059 Hz mode give ω h = 4.3 > 2√2 at 128
+    # steps; ω_max T_m = 556 rad, so ω h ≤ 2 needs 279 steps (which then runs, test below)
+    out = tmp_path / "r.npz"
+    base = ["simulate", "--speed", "300", "--transient-revolutions", "1",
+            "--record-revolutions", "1", "--strobes-only", "--out", str(out)]  # fmt: skip
+    line = _one_line_error(capsys, main(base))
+    assert "the fixed RK4 step is unstable here" in line
+    assert "use steps_per_mesh_period ≥ 279 (--steps-per-mesh-period)" in line
+    assert main([*base, "--steps-per-mesh-period", "279"]) == 0
+    assert out.exists()
