@@ -176,7 +176,8 @@ def load_config(path: str | os.PathLike[str]) -> Scenario:
     """Read a TOML (``.toml``) or JSON (``.json``) config file into a :class:`Scenario`."""
     p = Path(path)
     if not p.is_file():
-        raise ValueError(f"config file {str(p)!r} does not exist")
+        what = "is a directory" if p.is_dir() else "does not exist"
+        raise ValueError(f"config file {str(p)!r} {what}")
     suffix = p.suffix.lower()
     try:
         if suffix == ".toml":
@@ -187,7 +188,7 @@ def load_config(path: str | os.PathLike[str]) -> Scenario:
             raise ValueError(
                 f"config file {str(p)!r}: unknown format {suffix!r}; use .toml or .json"
             )
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
+    except (tomllib.TOMLDecodeError, json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise ValueError(
             f"config file {str(p)!r} is not valid {suffix[1:].upper()}: {exc}"
         ) from exc

@@ -186,3 +186,61 @@ def test_an_unstable_step_says_how_many_steps_it_needs(tmp_path, capsys):
     assert "use steps_per_mesh_period ≥ 279 (--steps-per-mesh-period)" in line
     assert main([*base, "--steps-per-mesh-period", "279"]) == 0
     assert out.exists()
+
+
+# ----------------------------------------------------------- files that are not what they say
+def test_binary_config_recipe_and_model_files_are_named(tmp_path, capsys):
+    for name in ("s.toml", "m.json"):
+        (tmp_path / name).write_bytes(b"\xff\xfe\x00 not text")
+    code = main(["config", "--config", str(tmp_path / "s.toml"), "--out", str(tmp_path / "c.toml")])
+    assert f"config file '{tmp_path / 's.toml'}' is not valid TOML" in _one_line_error(capsys, code)
+    code = main(["dataset", "generate", "--recipe", str(tmp_path / "s.toml"), "--out", "x"])
+    assert f"recipe file '{tmp_path / 's.toml'}' is not valid TOML" in _one_line_error(capsys, code)
+    code = main(["diagnose", str(tmp_path / "s.toml"), "--model", str(tmp_path / "m.json")])
+    assert "is not UTF-8 text" in _one_line_error(capsys, code)
+    code = main(["config", "--config", str(tmp_path), "--out", str(tmp_path / "c.toml")])
+    assert "is a directory" in _one_line_error(capsys, code)
+
+
+def test_a_text_file_named_wav_and_a_truncated_wav(tmp_path, capsys):
+    from scipy.io import wavfile
+
+    fake = tmp_path / "fake.wav"
+    fake.write_text("this is text")
+    code = main(["features", str(fake), "--rpm", "600", "--teeth", "20", "--out", "f.csv"])
+    assert f"{fake}: not readable as a WAV file" in _one_line_error(capsys, code)
+    whole = tmp_path / "whole.wav"
+    wavfile.write(whole, 8000, np.sin(np.arange(20000) * 0.3).astype(np.float32))
+    cut = tmp_path / "cut.wav"
+    cut.write_bytes(whole.read_bytes()[:30000])
+    code = main(["features", str(cut), "--rpm", "600", "--teeth", "20", "--out", "f.csv"])
+    assert f"{cut}: the WAV file is truncated" in _one_line_error(capsys, code)
+
+
+@pytest.mark.parametrize(
+    ("rows", "message"),
+    [("0,a\n", "data row 2 is not numeric"), ("0,1,2\n", "data row 2 has 3 fields, the header 2")],
+)
+def test_a_malformed_stiffness_csv_names_its_row(tmp_path, capsys, rows, message):
+    table = tmp_path / "k.csv"
+    table.write_text("angle_rad,stiffness_N_per_m\n" + rows)
+    code = main(["simulate", "--stiffness-csv", str(table), "--out", str(tmp_path / "r.npz")])
+    assert message in _one_line_error(capsys, code)
+
+
+def test_sweep_bounds_must_be_finite(tmp_path, capsys):
+    code = main(
+        ["sweep", "--param", "backlash", "--from", "nan", "--to", "1e-5", "--num", "2",
+         "--out", str(tmp_path / "s")]
+    )  # fmt: skip
+    assert "--from = nan is out of range; give a finite value of backlash" in _one_line_error(
+        capsys, code
+    )
+
+
+def test_a_speed_too_fast_for_the_sampling_rate_is_said_in_rpm(tmp_path, capsys):
+    rec = _recording(tmp_path / "r.csv")  # 8 kHz: a revolution of ≥ 4 samples is ≤ 120 000 r/min
+    code = main(["features", str(rec), "--rpm", "2e5", "--teeth", "20", "--out", "f.csv"])
+    line = _one_line_error(capsys, code)
+    assert "--rpm = 200000 is out of range for a sampling rate of 8000 Hz" in line
+    assert "allowed (0, 120000] r/min" in line

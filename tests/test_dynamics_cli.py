@@ -145,13 +145,16 @@ def test_simulate_command_errors_are_one_line(tmp_path, table_csv, capsys):
     assert not (tmp_path / "r.npz").exists()
 
 
+SPEED_RANGE = "(0, 954929.6586] r/min"  # 1e5 rad/s, printed exactly
+
+
 @pytest.mark.parametrize(
     ("flags", "message"),
     [
-        (["--speed", "0"], "--speed = 0 r/min is out of range; allowed (0, 954929.6586] r/min"),
-        (["--speed", "-100"], "--speed = -100 r/min is out of range; allowed (0, 954929.6586] r/min"),
-        (["--speed", "1e6"], "--speed = 1000000 r/min is out of range; allowed (0, 954929.6586] r/min"),
-        (["--speed", "nan"], "--speed = nan r/min is out of range; allowed (0, 954929.6586] r/min"),
+        (["--speed", "0"], f"--speed = 0 r/min is out of range; allowed {SPEED_RANGE}"),
+        (["--speed", "-100"], f"--speed = -100 r/min is out of range; allowed {SPEED_RANGE}"),
+        (["--speed", "1e6"], f"--speed = 1000000 r/min is out of range; allowed {SPEED_RANGE}"),
+        (["--speed", "nan"], f"--speed = nan r/min is out of range; allowed {SPEED_RANGE}"),
         (
             ["--crack-depth", "1e-3", "--crack-angle", "95"],
             "--crack-angle = 95 deg is out of range; allowed (0, 90) deg",

@@ -44,7 +44,7 @@ def test_sweep_command_converts_rpm_and_writes_files(tmp_path, capsys):
     assert text.splitlines()[0].startswith("parameter,crack_depth,branch")
     assert png.read_bytes()[:8] == PNG_MAGIC and png.with_suffix(".svg").exists()
     printed = capsys.readouterr().out
-    assert "6 runs of speed [rad/s]" in printed and "q = 0.003 m" in printed
+    assert "6 runs of speed [r/min]" in printed and "q = 0.003 m" in printed
 
 
 def test_sweep_command_takes_degrees_for_angles(tmp_path):

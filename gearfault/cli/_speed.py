@@ -23,10 +23,17 @@ _MAX_FS = 1e9
 """Highest sampling rate accepted [Hz] (the bound of gearfault.features.checks)."""
 
 
-def rpm_to_shaft_frequency(rpm: float, flag: str = "--rpm") -> float:
-    """Shaft frequency [Hz] of a speed ``rpm`` [r/min] given as ``flag``; finite and > 0."""
+def rpm_to_shaft_frequency(rpm: float, flag: str = "--rpm", fs: float | None = None) -> float:
+    """Shaft frequency [Hz] of a speed ``rpm`` [r/min] given as ``flag``; finite and > 0, and
+    when the sampling rate ``fs`` [Hz] is known, at most fs/4 (a revolution spans ≥ 4 samples),
+    said in r/min."""
     if not (math.isfinite(rpm) and rpm > 0):
         raise ValueError(f"{flag} = {rpm:g} is out of range; allowed (0, inf) r/min")
+    if fs is not None and math.isfinite(fs) and fs > 0 and rpm / 60.0 > fs / 4.0:
+        raise ValueError(
+            f"{flag} = {rpm:g} is out of range for a sampling rate of {fs:g} Hz (a revolution "
+            f"must span at least 4 samples); allowed (0, {fs * 15.0:g}] r/min"
+        )
     return rpm / 60.0
 
 

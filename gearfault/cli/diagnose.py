@@ -98,7 +98,10 @@ def recording_options_for(
     options = dict(stored)
     fs = checked_fs(args.fs)
     if args.rpm is not None:
-        shaft_frequency = rpm_to_shaft_frequency(args.rpm)
+        rate = fs if fs is not None else stated_sampling_rate(path)
+        shaft_frequency = rpm_to_shaft_frequency(
+            args.rpm, fs=rate if rate is not None else stored.get("fs")
+        )
         for key in ("min_period", "max_period"):
             options.pop(key, None)
         tracked = options.get("revolution_source") == "mesh-phase"  # stays tracked, around it
@@ -128,6 +131,8 @@ def recording_options_for(
 def run(args: argparse.Namespace) -> int:
     """Diagnose and report."""
     check_outputs(args, csv=None, json=None, plot=FIGURE_SUFFIXES)
+    if args.max_plots < 1:
+        raise ValueError(f"--max-plots = {args.max_plots} is out of range; allowed >= 1")
 
     import json
 

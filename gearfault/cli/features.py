@@ -104,16 +104,18 @@ def run(args: argparse.Namespace) -> int:
     if not args.track_mesh_phase and (args.mesh_harmonic != 1 or args.half_band != 0.5):
         raise ValueError("--mesh-harmonic and --half-band apply to --track-mesh-phase")
     if args.rpm is not None:
-        shaft_frequency = rpm_to_shaft_frequency(args.rpm)
         header = False if args.no_header else None
-        if (
-            args.fs is None
-            and stated_sampling_rate(args.signal, delimiter=args.delimiter, header=header) is None
-        ):
+        rate = (
+            args.fs
+            if args.fs is not None
+            else stated_sampling_rate(args.signal, delimiter=args.delimiter, header=header)
+        )
+        if rate is None:
             raise ValueError(
                 f"--rpm needs the sampling rate: {args.signal} states none (no time column, "
                 "WAV header or fs entry); give --fs HZ (or use --estimate-period)"
             )
+        shaft_frequency = rpm_to_shaft_frequency(args.rpm, fs=rate)
         kind = "mesh-phase" if args.track_mesh_phase else "speed"
         source = RevolutionSource(kind, shaft_frequency=shaft_frequency, **track)
     elif args.tach is not None:

@@ -12,6 +12,7 @@ import sys
 from typing import Any
 
 from gearfault.cli.common import (
+    _USER_UNITS,
     FIGURE_SUFFIXES,
     add_config_argument,
     add_crack_arguments,
@@ -208,6 +209,9 @@ def run(args: argparse.Namespace) -> int:
     changes = integration_changes(args)
     if changes:
         scenario = scenario.with_(integration=dataclasses.replace(scenario.integration, **changes))
+    for flag, typed in (("--from", args.start), ("--to", args.stop if args.num > 1 else 0.0)):
+        if not math.isfinite(typed):
+            raise ValueError(f"{flag} = {typed:g} is out of range; give a finite value of {name}")
     try:
         first = user_to_si(name, args.start, "--from")
         last = user_to_si(name, args.stop, "--to") if args.num > 1 else first
@@ -255,10 +259,12 @@ def run(args: argparse.Namespace) -> int:
     frame = result.to_frame()
     with atomic_path(out / "runs.csv") as tmp:
         frame.to_csv(tmp, index=False)
-    unit = parameter_unit(name) or "-"
+    typed = _USER_UNITS.get(name)  # the summary speaks the unit the values were typed in
+    unit = typed.unit if typed else (parameter_unit(name) or "-")
+    shown = typed.from_si if typed else (lambda v: v)
     print(
-        f"wrote {out / 'sweep.npz'} and {out / 'runs.csv'}: {len(frame)} runs of {name} [{unit}] "
-        f"in {elapsed:.1f} s, {len(result.failures)} failed"
+        f"wrote {out / 'sweep.npz'} and {out / 'runs.csv'} (SI): {len(frame)} runs of {name} "
+        f"[{unit}] in {elapsed:.1f} s, {len(result.failures)} failed"
     )
     for depth in result.crack_depths:
         sub = (
@@ -271,7 +277,7 @@ def run(args: argparse.Namespace) -> int:
         label = "swept depth" if math.isnan(depth) else f"q = {depth:g} m"
         print(f"  {label}: {text}")
     for p in result.failures[:5]:
-        print(f"  failed at {p.value:g} {unit}: {p.failure[:200]}")
+        print(f"  failed at {shown(p.value):g} {unit}: {p.failure[:200]}")
     if note:
         print(note)
     if args.plot:

@@ -288,6 +288,8 @@ def recording_options(args: argparse.Namespace) -> dict[str, object]:
                 f"{flag} brackets the period estimate; with --rpm the period is "
                 "fs·60/rpm samples (leave it out)"
             )
+    for path in args.recordings:  # the speed must fit every recording's sampling rate
+        rpm_to_shaft_frequency(args.rpm, fs=fs if fs is not None else stated_sampling_rate(path))
     if fs is None:
         for path in args.recordings:
             if stated_sampling_rate(path) is None:

@@ -231,6 +231,8 @@ def read_document(path: str | Path) -> tuple[dict[str, Any], Path]:
         text = json_path.read_text(encoding="utf-8")
     except OSError as exc:
         raise _refuse(json_path, f"cannot be read ({exc.strerror or exc})") from exc
+    except UnicodeDecodeError as exc:
+        raise _refuse(json_path, "is not UTF-8 text: not a model file, or damaged") from exc
     try:
         document = json.loads(text)
     except json.JSONDecodeError as exc:

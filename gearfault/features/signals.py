@@ -22,6 +22,7 @@ import functools
 import gzip
 import math
 import os
+import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -337,10 +338,20 @@ def _csv_chunks(
 def _wav_read(path: Path) -> tuple[float, NDArray[Any]]:
     from scipy.io import wavfile
 
-    try:
-        rate, data = wavfile.read(path, mmap=True)
-    except ValueError:
-        rate, data = wavfile.read(path)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", wavfile.WavFileWarning)
+        try:
+            rate, data = wavfile.read(path, mmap=True)
+        except ValueError:
+            try:
+                rate, data = wavfile.read(path)
+            except ValueError as exc:
+                reason = " ".join(str(exc).split())
+                raise ValueError(f"{path}: not readable as a WAV file ({reason})") from exc
+    for w in caught:
+        if "prematurely" in str(w.message):  # scipy returns what it read: a torso
+            raise ValueError(f"{path}: the WAV file is truncated ({w.message})")
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     return float(rate), data
 
 

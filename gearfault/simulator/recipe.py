@@ -958,10 +958,11 @@ def load_recipe(path: str | os.PathLike[str]) -> Recipe:
     """Read a recipe TOML file (strictly; see the module docstring)."""
     p = Path(path)
     if not p.is_file():
-        raise ValueError(f"recipe file {str(p)!r} does not exist")
+        what = "is a directory" if p.is_dir() else "does not exist"
+        raise ValueError(f"recipe file {str(p)!r} {what}")
     try:
         data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ValueError(f"recipe file {str(p)!r} is not valid TOML: {exc}") from exc
     try:
         return recipe_from_dict(data, source=f"recipe file {str(p)!r}")

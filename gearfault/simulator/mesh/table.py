@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from gearfault.fileio import atomic_write_text
+from gearfault.fileio import atomic_write_text, reading
 
 __all__ = ["StiffnessTable"]
 
@@ -225,7 +225,10 @@ class StiffnessTable:
         unless the ``# pinion_teeth=…`` comment line is present.
         """
         p = Path(path)
-        text = p.read_text(encoding="utf-8")
+        if not p.is_file():
+            raise ValueError(f"stiffness table {str(p)!r} does not exist or is not a file")
+        with reading(p, "a stiffness table (CSV)"):
+            text = p.read_text(encoding="utf-8")
         meta: dict[str, str] = {}
         rows = []
         for line in text.splitlines():
@@ -243,7 +246,17 @@ class StiffnessTable:
             raise ValueError(
                 f"{str(p)!r}: the first row must be the header 'angle_rad,stiffness_N_per_m'"
             )
-        data = np.array([[float(v) for v in r] for r in reader], dtype=np.float64)
+        body = list(reader)
+        for number, r in enumerate(body, start=2):
+            if len(r) != len(header):
+                raise ValueError(
+                    f"{str(p)!r}: data row {number} has {len(r)} fields, the header {len(header)}"
+                )
+            try:
+                [float(v) for v in r]
+            except ValueError as exc:
+                raise ValueError(f"{str(p)!r}: data row {number} is not numeric: {exc}") from exc
+        data = np.array([[float(v) for v in r] for r in body], dtype=np.float64)
         if data.ndim != 2 or data.shape[0] == 0:
             raise ValueError(f"{str(p)!r}: no stiffness rows")
         teeth = pinion_teeth if pinion_teeth is not None else meta.get("pinion_teeth")
