@@ -244,3 +244,19 @@ def test_a_speed_too_fast_for_the_sampling_rate_is_said_in_rpm(tmp_path, capsys)
     line = _one_line_error(capsys, code)
     assert "--rpm = 200000 is out of range for a sampling rate of 8000 Hz" in line
     assert "allowed (0, 120000] r/min" in line
+
+
+def test_options_that_would_do_nothing_are_refused(tmp_path, capsys):
+    rec = _recording(tmp_path / "r.csv")
+    code = main(
+        ["features", str(rec), "--period", "20", "--min-period", "10", "--teeth", "20",
+         "--out", str(tmp_path / "f.csv")]
+    )  # fmt: skip
+    assert "--min-period brackets --estimate-period" in _one_line_error(capsys, code)
+    code = main(
+        ["evaluate", "--model", str(MODEL), "--data", str(ROOT / "datasets" / "heldout_depth"),
+         "--train-data", str(ROOT / "datasets" / "reference")]
+    )  # fmt: skip
+    assert "give --baselines" in _one_line_error(capsys, code)
+    code = main(["config", "--out", ""])
+    assert "--out '': give a file name" in _one_line_error(capsys, code)

@@ -143,6 +143,26 @@ def test_incompatible_versions_are_refused(tmp_path):
         load_model(tmp_path / "missing")
 
 
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"params": None}, "field 'params' is missing or not a dict"),
+        ({"arrays_file": None}, "field 'arrays_file' is missing or not a str"),
+        ({"fitted": []}, "field 'fitted' is missing or not a dict"),
+        ({"params": {"min_samples": "five"}}, "parameters do not fit DBSCANDiagnoser"),
+    ],
+)
+def test_a_resealed_malformed_document_is_refused_not_crashed(tmp_path, changes, message):
+    """A forger who recomputes the content hash still cannot make the loader crash."""
+    est, _, _ = fitted(DBSCANDiagnoser, "section")
+    json_path, _ = save_model(tmp_path / "m", est, input_spec={}, card=CARD)
+    doc = json.loads(json_path.read_text())
+    doc.update(changes)
+    reseal(json_path, doc)
+    with pytest.raises(ModelFileError, match=message):
+        load_model(json_path)
+
+
 @pytest.mark.parametrize("cls", [DBSCANDiagnoser, HDBSCANDiagnoser])
 def test_a_file_from_before_crack_arc_behaves_as_it_did(tmp_path, cls):
     """A file without the ``crack_arc`` option loads with it off, as it was written."""

@@ -109,7 +109,9 @@ def checked_output_file(
     if path is None:
         return None
     out = Path(path)
-    if not str(path) or out.is_dir():
+    if not str(path):
+        raise ValueError(f"{flag} '': give a file name")
+    if out.is_dir():
         raise ValueError(f"{flag} {str(path)!r}: is a directory, not a file name")
     if suffixes is not None and out.suffix.lower() not in suffixes:
         raise ValueError(f"{flag} {str(path)!r}: must end in {', '.join(suffixes)}")

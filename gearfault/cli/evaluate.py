@@ -78,6 +78,11 @@ def run(args: argparse.Namespace) -> int:
         "sideband threshold": SidebandThreshold(),
         "gradient boosting": GradientBoostingBaseline(),
     }
+    if args.train_data and not (args.baselines and args.split == "heldout"):
+        raise ValueError(
+            "--train-data is the baselines' training set with --split heldout; give --baselines "
+            "(other splits train the baselines on their own training part)"
+        )
     if args.split == "heldout":
         fitted = EstimatorMethod(lambda: model.estimator)
         fitted.estimator = model.estimator

@@ -103,6 +103,10 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("--track-mesh-phase replaces a tachometer; give --tach or it, not both")
     if not args.track_mesh_phase and (args.mesh_harmonic != 1 or args.half_band != 0.5):
         raise ValueError("--mesh-harmonic and --half-band apply to --track-mesh-phase")
+    if not args.estimate_period:
+        for flag, value in (("--min-period", args.min_period), ("--max-period", args.max_period)):
+            if value is not None:
+                raise ValueError(f"{flag} brackets --estimate-period; it does nothing here")
     if args.rpm is not None:
         header = False if args.no_header else None
         rate = (

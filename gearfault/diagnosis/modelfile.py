@@ -255,6 +255,11 @@ def read_document(path: str | Path) -> tuple[dict[str, Any], Path]:
             f"content hash mismatch (recorded {str(recorded)[:12]}…, actual {actual[:12]}…): "
             "the file was edited or damaged; refusing to use it",
         )
+    for key, kind in _DOCUMENT_FIELDS.items():  # a consistent hash over a malformed body
+        if not isinstance(document.get(key), kind):
+            raise _refuse(
+                json_path, f"field {key!r} is missing or not a {kind.__name__}: not a model file"
+            )
     made_with = str(document.get("package_version"))
     if not versions_compatible(made_with, __version__):
         raise _refuse(
@@ -263,6 +268,19 @@ def read_document(path: str | Path) -> tuple[dict[str, Any], Path]:
             f"{__version__} (same major and, for 0.x, minor version required); retrain it",
         )
     return document, json_path
+
+
+_DOCUMENT_FIELDS: dict[str, type] = {
+    "estimator": str,
+    "params": dict,
+    "fitted": dict,
+    "input": dict,
+    "card": dict,
+    "arrays_file": str,
+    "arrays_sha256": str,
+    "arrays_members": list,
+}
+"""The fields every model document holds, with their JSON types."""
 
 
 def load_model(path: str | Path) -> ModelFile:
@@ -307,6 +325,6 @@ def load_model(path: str | Path) -> ModelFile:
     try:
         estimator = ESTIMATORS[name](**params)
         estimator.restore_state(_unplain(document["fitted"]), arrays)
-    except (TypeError, KeyError) as exc:
+    except (TypeError, KeyError, AttributeError, ValueError) as exc:
         raise _refuse(json_path, f"parameters do not fit {name} ({exc})") from exc
     return ModelFile(estimator, _unplain(document["input"]), _unplain(document["card"]), json_path)
