@@ -162,7 +162,7 @@ SPEED_RANGE = "(0, 954929.6586] r/min"  # 1e5 rad/s, printed exactly
         # already in the unit typed (m): the library's message, unchanged
         (
             ["--backlash=-1e-5"],
-            "Operating.backlash = -1e-05 m is out of range; allowed [0, 0.01] m",
+            "--backlash: Operating.backlash = -1e-05 m is out of range; allowed [0, 0.01] m",
         ),
     ],
 )

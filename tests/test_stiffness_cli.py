@@ -101,11 +101,17 @@ def test_cli_bad_option_value_exits_2(tmp_path, capsys, flags, message):
     [
         # a negative exponent-form value, with or without "=" (argparse alone, before Python
         # 3.14, takes "-1e-3" for an unknown option), gets the range error
-        (["--crack-depth=-1e-3"], "Crack.depth = -0.001 m is out of range; allowed [0, 0.05] m"),
-        (["--crack-depth", "-1e-3"], "Crack.depth = -0.001 m is out of range; allowed [0, 0.05] m"),
+        (
+            ["--crack-depth=-1e-3"],
+            "--crack-depth: Crack.depth = -0.001 m is out of range; allowed [0, 0.05] m",
+        ),
+        (
+            ["--crack-depth", "-1e-3"],
+            "--crack-depth: Crack.depth = -0.001 m is out of range; allowed [0, 0.05] m",
+        ),
         (
             ["--crack-depth", "-0.001"],
-            "Crack.depth = -0.001 m is out of range; allowed [0, 0.05] m",
+            "--crack-depth: Crack.depth = -0.001 m is out of range; allowed [0, 0.05] m",
         ),
         # degrees are refused in degrees, naming the flag (not Crack.angle in rad)
         (

@@ -181,12 +181,23 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
         "damping_ratio": ("mesh_damping_ratio", float),
         "bearing_damping_ratio": ("bearing_damping_ratio", float),
     }
+    flag_of: dict[str, str] = {}
     for flag, (name, convert) in mapping.items():
         value = getattr(args, flag, None)
         if value is not None:
             op_changes[name] = convert(value)
+            flag_of[name] = "--" + flag.replace("_", "-")
     if op_changes:
-        scenario = scenario.with_(operating=dataclasses.replace(scenario.operating, **op_changes))
+        try:
+            operating = dataclasses.replace(scenario.operating, **op_changes)
+        except ValueError as exc:  # say which flag: the library names its own field
+            for name, value in op_changes.items():
+                try:
+                    dataclasses.replace(scenario.operating, **{name: value})
+                except ValueError as single:
+                    raise ValueError(f"{flag_of[name]}: {single}") from exc
+            raise
+        scenario = scenario.with_(operating=operating)
     depth = getattr(args, "crack_depth", None)
     angle = getattr(args, "crack_angle", None)
     gear = getattr(args, "crack_gear", None)
@@ -202,5 +213,10 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
             changes["gear"] = gear
         if tooth is not None:
             changes["tooth"] = tooth
-        scenario = scenario.with_(crack=dataclasses.replace(base, **changes))
+        try:
+            crack = dataclasses.replace(base, **changes)
+        except ValueError as exc:  # (depth against the tooth is checked with the pair, later)
+            flags = "/".join(f"--crack-{key}" for key in changes)
+            raise ValueError(f"{flags}: {exc}") from exc
+        scenario = scenario.with_(crack=crack)
     return scenario
