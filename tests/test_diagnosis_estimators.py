@@ -649,3 +649,43 @@ def test_predict_sections_and_split_sections():
     assert np.all((conf >= 0) & (conf <= 1))
     secs = split_sections(10, ["a"] * 4 + ["b"] * 6)
     assert secs.ids.tolist() == ["a", "b"] and secs.sizes.tolist() == [4, 6]
+
+
+# ---------------------------------------------------------------- reference mode: edge cases
+def test_a_reference_model_from_one_recording_still_flags_what_is_far_away():
+    """One group leaves nothing to leave out: the GLOSH threshold then comes from the in-sample
+    scores (it was 1.0, which no score exceeds: a detector that could never fire)."""
+    X = np.random.default_rng(0).normal(size=(200, 3))
+    m = HDBSCANDiagnoser(reference="healthy", false_alarm_rate=0.05).fit(X)
+    assert m.glosh_threshold_ < 1.0
+    assert list(m.predict([[1e3, 1e3, 1e3], [0.0, 0.0, 0.0]])) == ["fault", "periodic"]
+    # the in-sample false-alarm share is the target it was chosen for
+    assert np.mean(m.predict(X) == "fault") <= 0.05
+
+
+@pytest.mark.parametrize("cls", [DBSCANDiagnoser, HDBSCANDiagnoser])
+def test_a_reference_fit_does_not_depend_on_the_order_of_the_recordings(cls):
+    """25 recordings pool into 10 folds: by sorted id, not by which recording comes first."""
+    rng = np.random.default_rng(5)
+    offsets = rng.normal(size=(25, 3)) * 0.7
+    X = np.concatenate([rng.normal(size=(12, 3)) + offsets[k] for k in range(25)])
+    g = np.repeat(np.arange(25), 12)
+    Xt, gt = rng.normal(size=(400, 3)) * 1.6, np.repeat(np.arange(20), 20)
+    for seed in range(4):
+        order = np.random.default_rng(seed).permutation(25)
+        rows = np.concatenate([np.flatnonzero(g == k) for k in order])
+        a = cls(reference="healthy").fit(X, None, g)
+        b = cls(reference="healthy").fit(X[rows], None, g[rows])
+        np.testing.assert_array_equal(a.predict(Xt, gt), b.predict(Xt, gt))
+        assert a.section_fault_share_ == b.section_fault_share_
+
+
+def test_a_section_shorter_than_two_revolutions_is_refused():
+    """With one revolution there is no within-phase scatter: 86-91 % of healthy noisy sections
+    came out faulty at 21-41 strobes (measured on heldout_operating), 2.9 % at 42."""
+    X, g = healthy_training()
+    est = DBSCANDiagnoser(strobes_per_revolution=Z).fit(X, None, g)
+    one = X[g == g[0]]
+    assert est.predict(one[: 2 * Z]).shape == (2 * Z,)
+    with pytest.raises(ValueError, match=rf"has {2 * Z - 1} samples .* at least {2 * Z} points"):
+        est.predict(one[: 2 * Z - 1])

@@ -482,8 +482,18 @@ class _BaseDiagnoser(BaseEstimator):
         tags.input_tags.sparse = False
         return tags
 
-    def _min_rows(self) -> int:
-        return max(int(self.min_samples), 2)
+    def _min_rows(self) -> tuple[int, str]:
+        """Smallest section (rows) and why: MinPts, and in section mode with a known tooth
+        count two revolutions — with one, a tooth that differs cannot be told from noise
+        (no within-phase scatter), and noisy healthy sections would all look faulty."""
+        rows = max(int(self.min_samples), 2)
+        spr = self.strobes_per_revolution
+        if self.reference == "section" and spr is not None and 2 * int(spr) > rows:
+            return 2 * int(spr), (
+                f" (two revolutions of strobes_per_revolution = {spr}: with fewer, a tooth "
+                "that differs cannot be told from measurement noise)"
+            )
+        return rows, ""
 
     # -- fitting -----------------------------------------------------------------------------------
     def fit(self, X: ArrayLike, y: ArrayLike | None = None, groups: ArrayLike | None = None) -> Any:
@@ -509,7 +519,8 @@ class _BaseDiagnoser(BaseEstimator):
         self._common_checks()
         self._specific_checks()
         X_arr = validate_data(self, X, reset=True, dtype=np.float64, ensure_min_samples=2)
-        sections = split_sections(X_arr.shape[0], groups, min_rows=self._min_rows())
+        rows, why = self._min_rows()
+        sections = split_sections(X_arr.shape[0], groups, min_rows=rows, why=why)
         labels = None if (y is None or not self.use_labels) else check_labels(y, X_arr.shape[0])
         if self.reference == "section":
             self._fit_sections(X_arr, labels, sections)
@@ -771,7 +782,6 @@ class _BaseDiagnoser(BaseEstimator):
     ) -> None:
         self.scaling_ = self._resolved_scaling(X.shape[1])
         self.rate_ = 1.0
-        sec_of_row = sections.expand(np.arange(len(sections)))
         if labels is not None:
             truth = section_labels_from_points(labels, sections)
             healthy_rows = (labels == "periodic") & (sections.expand(truth) == "healthy")
@@ -789,7 +799,8 @@ class _BaseDiagnoser(BaseEstimator):
         self.scale_scale_ = scaler.scale
         z = scaler(X[healthy_rows])
         fault_z = scaler(X[fault_rows]) if fault_rows.any() else None
-        info = self._fit_reference_density(z, sec_of_row[healthy_rows], fault_z)
+        id_of_row = sections.expand(sections.ids)  # folds by id, not by order of appearance
+        info = self._fit_reference_density(z, id_of_row[healthy_rows], fault_z)
         self.reference_cv_false_alarm_ = float(info.get("cv_false_alarm", float("nan")))
         # section share threshold
         if self.section_fault_share is not None:
@@ -829,8 +840,8 @@ class _BaseDiagnoser(BaseEstimator):
         check_is_fitted(self, "section_fault_share_")
         X_arr = validate_data(self, X, reset=False, dtype=np.float64)
         # reference mode judges every point on its own: any section size will do
-        min_rows = 1 if self.reference == "healthy" else self._min_rows()
-        sections = split_sections(X_arr.shape[0], groups, min_rows=min_rows)
+        rows, why = (1, "") if self.reference == "healthy" else self._min_rows()
+        sections = split_sections(X_arr.shape[0], groups, min_rows=rows, why=why)
         if self.reference == "healthy":
             return self._diagnose_reference(X_arr, sections)
         return self._diagnose_sections(X_arr, sections)
@@ -1047,8 +1058,9 @@ def _search_from(d: dict[str, Any] | None) -> EpsSearch | None:
 
 
 def _logo_folds(groups: NDArray[np.generic], max_folds: int = 10) -> list[NDArray[np.bool_]]:
-    """Held-out masks: one per group (at most ``max_folds``, groups pooled round-robin)."""
-    uniq = list(dict.fromkeys(groups.tolist()))
+    """Held-out masks: one per group (at most ``max_folds``, groups pooled round-robin in the
+    sorted order of their ids, so the folds do not depend on the order of the rows)."""
+    uniq = sorted(set(groups.tolist()), key=lambda g: (type(g).__name__, g))
     if len(uniq) < 2:
         return []
     n_folds = min(len(uniq), max_folds)
@@ -1531,7 +1543,16 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
             threshold = float(candidates[k])
             cv_fa = float(fas[k])
         else:
-            threshold, cv_fa = 1.0, float("nan")
+            # one group (or too few points to leave one out): the in-sample GLOSH scores, the
+            # same rule — a threshold of 1 would be one no score can exceed
+            hd = self._reference_clusterer(z)
+            _, _, score = _reference_scores(hd, z)
+            sc = np.nan_to_num(score, nan=1.0)
+            candidates = np.unique(np.concatenate((sc, [1.0])))
+            fas = np.array([np.mean(sc > g) for g in candidates])
+            ok = np.flatnonzero(fas <= alpha)
+            threshold = float(candidates[int(ok[0]) if ok.size else int(np.argmin(fas))])
+            cv_fa = float("nan")
         self.glosh_threshold_ = threshold
         self.reference_points_ = z.copy()
         self.clusterer_ = self._reference_clusterer(z)

@@ -74,7 +74,9 @@ def _plain(value: Any) -> Any:
     return value.item() if isinstance(value, np.generic) else value
 
 
-def split_sections(n_rows: int, groups: ArrayLike | None, *, min_rows: int = 1) -> Sections:
+def split_sections(
+    n_rows: int, groups: ArrayLike | None, *, min_rows: int = 1, why: str = ""
+) -> Sections:
     """The sections of ``n_rows`` rows given per-row section ids.
 
     Parameters
@@ -86,6 +88,8 @@ def split_sections(n_rows: int, groups: ArrayLike | None, *, min_rows: int = 1) 
         consecutive.  ``None``: all rows are one section.
     min_rows : int
         Smallest allowed section size (rows).
+    why : str
+        The reason for ``min_rows``, appended to the error message.
 
     Raises
     ------
@@ -123,7 +127,7 @@ def split_sections(n_rows: int, groups: ArrayLike | None, *, min_rows: int = 1) 
         n = int(sizes[i])
         raise ValueError(
             f"section {_plain(ids[i])!r} has {n} sample{'s' if n != 1 else ''} (n_samples = {n}); "
-            f"at least {min_rows} points per section are needed"
+            f"at least {min_rows} points per section are needed{why}"
         )
     return Sections(ids=ids, starts=starts, stops=stops)
 
