@@ -14,6 +14,8 @@ import math
 from dataclasses import dataclass, field, fields, replace
 from typing import Any, Literal
 
+import numpy as np
+
 from gearfault import assumptions as A
 
 Hand = Literal["right", "left"]
@@ -54,6 +56,8 @@ def _where(owner: str, name: str) -> str:
 
 
 def _check_real(owner: str, name: str, value: Any) -> float:
+    if isinstance(value, np.integer | np.floating):  # NumPy scalars are numbers too
+        value = value.item()
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ValueError(
             f"{_where(owner, name)} must be a real number, got {value!r} ({type(value).__name__})"
@@ -98,6 +102,8 @@ def check_range(
 
 def check_int(owner: str, name: str, value: Any, lo: int, hi: int | None = None) -> int:
     """Validate an integer (``bool`` and non-integral floats refused) in ``[lo, hi]``."""
+    if isinstance(value, np.integer | np.floating):  # NumPy scalars are numbers too
+        value = value.item()
     if isinstance(value, bool) or not isinstance(value, int):
         if isinstance(value, float) and value.is_integer():
             value = int(value)

@@ -164,6 +164,9 @@ def test_added_noise_has_the_stated_snr():
     assert diff[:, 0].std() == pytest.approx(sigma, rel=0.1)
     assert diff[:, 1].std() == pytest.approx(OMEGA * sigma, rel=0.1)
     assert add_measurement_noise(data, math.inf) is data
+    for bad in (math.nan, -math.inf):  # once returned the clean data as if no noise was asked
+        with pytest.raises(ValueError, match="snr_db = .* is out of range"):
+            add_measurement_noise(data, bad)
 
 
 def test_splits_share_no_run_and_no_operating_point():

@@ -230,3 +230,15 @@ def test_indicator_errors() -> None:
         ValueError, match=re.escape("previous_variances must be finite and ≥ 0, got [-1.0]")
     ):
         ci.na4(np.sin(THETA), previous_variances=[-1.0])
+
+
+def test_line_amplitudes_refuse_a_record_too_short_to_resolve_the_sidebands():
+    """Flat-top main lobe ±5 bins: lines one shaft order apart need ≥ 6 revolutions. At 4 the
+    20 % AM sideband read 0.2528 for 0.1 (the carrier's lobe); from 6 it reads 0.1000."""
+    fs, f_r = 1e4, 20.0
+    t = np.arange(int(6 * fs / f_r)) / fs
+    x = np.cos(2 * np.pi * Z * f_r * t) * (1 + 0.2 * np.cos(2 * np.pi * f_r * t))
+    lines = sb.spectral_line_amplitudes(x, fs, f_r, Z, harmonics=(1,), sidebands=1)
+    assert lines[(1, 1)] == pytest.approx(0.1, rel=2e-3)
+    with pytest.raises(ValueError, match=r"spans 4 revolutions.*at least 6.*give ≥ 3000 samples"):
+        sb.spectral_line_amplitudes(x[:2000], fs, f_r, Z, harmonics=(1,), sidebands=1)

@@ -145,3 +145,45 @@ def test_rate_read_from_a_time_column_does_not_change_the_windows(rate_error: fl
     for a, b in zip(exact, off, strict=True):
         assert b["a.fm4"] == pytest.approx(a["a.fm4"], rel=1e-6)  # 671 samples: 1e-3
         assert b["a.sideband_index"] == pytest.approx(a["a.sideband_index"], rel=1e-6)
+
+
+# ------------------------------------------------------------------ inputs that were let through
+def _tone(n: int = 40000, fs: float = 1e4) -> np.ndarray:
+    t = np.arange(n) / fs
+    return np.cos(2 * math.pi * 420 * t) * (1 + 0.2 * np.cos(2 * math.pi * 20 * t))
+
+
+def test_numpy_scalars_are_numbers_and_give_the_same_windows():
+    sig = _tone()
+    plain = window_features(
+        sig, RevolutionSource("speed", shaft_frequency=20.0), teeth=21, fs=1e4, window_revolutions=5
+    )
+    typed = window_features(
+        sig,
+        RevolutionSource("speed", shaft_frequency=np.float32(20.0)),
+        teeth=np.int64(21),
+        fs=np.float32(1e4),
+        window_revolutions=np.int64(5),
+    )
+    assert len(plain) == len(typed) == 16
+    np.testing.assert_equal(plain, typed)  # NaN-aware: FM4, M6A are NaN for a pure AM tone
+
+
+def test_a_tachometer_must_match_the_data():
+    sig = _tone()
+    tach = (np.arange(sig.size) % 500 < 5).astype(float)  # one pulse per revolution (20 Hz)
+    src = RevolutionSource("tachometer", tach_channel=0)
+    whole = window_features(sig, src, teeth=21, fs=1e4, window_revolutions=5, tachometer=tach)
+    assert len(whole) == 15
+    with pytest.raises(ValueError, match="tachometer has 5000 samples and data 40000"):
+        window_features(sig, src, teeth=21, fs=1e4, window_revolutions=5, tachometer=tach[:5000])
+
+
+@pytest.mark.parametrize("fs", [0.0, -1000.0, float("nan"), float("inf")])
+def test_an_npz_sampling_rate_that_is_none_is_refused(tmp_path, fs):
+    from gearfault.features.signals import read_recording
+
+    path = tmp_path / "r.npz"
+    np.savez(path, a=_tone(4000), fs=np.array(fs))
+    with pytest.raises(ValueError, match=r"r\.npz: fs = .* is not a sampling rate"):
+        read_recording(path)

@@ -187,8 +187,12 @@ def add_measurement_noise(data: SectionData, snr_db: float, seed: int = 0) -> Se
     """
     from gearfault.diagnosis.scaling import estimate_rate, phase_plane_scale
 
-    if not math.isfinite(snr_db):
+    if snr_db == math.inf:  # no noise
         return data
+    if not math.isfinite(snr_db):
+        raise ValueError(
+            f"snr_db = {snr_db!r} is out of range; allowed a finite number of dB or inf"
+        )
     rng = np.random.default_rng(seed)
     X = data.X.copy()
     starts = np.flatnonzero(np.r_[True, data.groups[1:] != data.groups[:-1]])

@@ -298,13 +298,19 @@ def window_features(
     if len(names) != arr2.shape[1]:
         raise ValueError(f"{len(names)} channel names given for {arr2.shape[1]} column(s)")
     opts = _options(teeth, window_revolutions, samples_per_revolution, indicator_kw)
+    tach = None if tachometer is None else as_signal(tachometer, "tachometer")
+    if tach is not None and source.kind == "tachometer" and tach.size != arr2.shape[0]:
+        raise ValueError(
+            f"tachometer has {tach.size} samples and data {arr2.shape[0]}: they must be the "
+            "same length (one tachometer sample per data sample)"
+        )
     mark_at, ppr, rate = _marks_for(
         source,
         fs,
         teeth=opts.teeth,
         n_samples=arr2.shape[0],
         head=arr2,
-        tach_blocks=None if tachometer is None else [as_signal(tachometer, "tachometer")],
+        tach_blocks=None if tach is None else [tach],
     )
     _require_one_window(mark_at, ppr, opts, arr2.shape[0])
     return list(_stream_windows([arr2], mark_at, ppr, names, opts, rate, source.kind))

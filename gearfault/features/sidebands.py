@@ -15,6 +15,7 @@ Closed forms the tests hold these to (carrier amplitude A, modulation at order �
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -170,6 +171,12 @@ def sideband_energy_ratio(
     return side / carrier
 
 
+_RESOLVING_REVOLUTIONS = {"boxcar": 2, "hann": 3, "hamming": 3, "blackmanharris": 5, "flattop": 6}
+"""Revolutions a record needs so that lines one shaft order apart do not share a main lobe:
+the window's main-lobe half-width in bins, plus one (flat-top: ±5 bins; measured, a 20 %
+AM read 0.2528 for 0.1 at 4 revolutions, 0.1000 from 5, and the next sideband clean from 6)."""
+
+
 def spectral_line_amplitudes(
     x: ArrayLike,
     fs: float,
@@ -215,6 +222,14 @@ def spectral_line_amplitudes(
     z = check_teeth(teeth)
     big_m = check_int("", "sidebands", sidebands, 0)
     nb = check_int("", "search_bins", search_bins, 0)
+    n_samples = np.asarray(x).shape[0] if np.ndim(x) else 0
+    need = _RESOLVING_REVOLUTIONS.get(window, 6)
+    if big_m > 0 and n_samples * f_r / rate < need:
+        raise ValueError(
+            f"the record spans {n_samples * f_r / rate:.3g} revolutions; lines f_r apart need "
+            f"at least {need} with the {window!r} window (its main lobe is wider than their "
+            f"spacing below that): give ≥ {math.ceil(need * rate / f_r)} samples"
+        )
     spec = amplitude_spectrum(x, rate, window=window)
     out: dict[tuple[int, int], float] = {}
     for n in harmonics:

@@ -372,6 +372,10 @@ def _npz_layout(path: Path) -> tuple[list[str], list[str], float | None, bool]:
         for k in _FS_KEYS:
             if k in keys and z[k].ndim == 0:
                 fs = float(z[k])
+                if not (math.isfinite(fs) and fs > 0):
+                    raise ValueError(
+                        f"{path}: {k} = {fs:g} is not a sampling rate; expected > 0 Hz"
+                    )
         names_key = "channels" if "channels" in keys and z["channels"].dtype.kind == "U" else None
         arrays = [k for k in keys if k not in _FS_KEYS and k != names_key]
         if not arrays:
