@@ -4,6 +4,7 @@ point, added noise at the stated SNR, baselines on the same interface."""
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -165,7 +166,7 @@ def test_added_noise_has_the_stated_snr():
     assert diff[:, 1].std() == pytest.approx(OMEGA * sigma, rel=0.1)
     assert add_measurement_noise(data, math.inf) is data
     for bad in (math.nan, -math.inf):  # once returned the clean data as if no noise was asked
-        with pytest.raises(ValueError, match="snr_db = .* is out of range"):
+        with pytest.raises(ValueError, match=r"snr_db = .* is out of range"):
             add_measurement_noise(data, bad)
 
 
@@ -284,3 +285,27 @@ def test_wilson_interval_matches_scipy_and_reports_counts():
         wilson_interval(5, 3)
     with pytest.raises(ValueError, match=r"^confidence = 1\.0 is out of range; allowed \(0, 1\)$"):
         wilson_interval(1, 3, confidence=1.0)
+
+
+def test_a_prediction_that_is_not_of_this_data_is_refused():
+    data = synthetic_data(4)
+    ids = np.unique(data.groups)
+    good = Prediction(np.full(data.y.shape[0], "periodic"), ids, np.full(ids.size, "healthy"))
+    assert score_predictions(data, good)["sections"]["n"] == ids.size
+    cases = [
+        (Prediction(good.point_labels, ids + 1000, good.section_labels), "sections not in"),
+        (
+            Prediction(
+                good.point_labels, np.r_[ids, ids], np.r_[good.section_labels, good.section_labels]
+            ),
+            "more than once",
+        ),
+        (Prediction(good.point_labels[:-1], ids, good.section_labels), "point labels for"),
+        (
+            Prediction(np.full(data.y.shape[0], "bogus"), ids, good.section_labels),
+            "point labels ['bogus']",
+        ),
+    ]
+    for pred, message in cases:
+        with pytest.raises(ValueError, match=re.escape(message)):
+            score_predictions(data, pred)

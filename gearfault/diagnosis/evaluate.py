@@ -386,10 +386,34 @@ def _rate(hits: NDArray[np.bool_]) -> dict[str, Any] | None:
     return {"count": k, "of": n, "rate": k / n, "interval_95": [low, high]}
 
 
+def _check_prediction(data: SectionData, pred: Prediction) -> None:
+    """A prediction of ``data``: one label per point and per section, from the vocabularies."""
+    if len(pred.point_labels) != data.y.shape[0]:
+        raise ValueError(
+            f"the prediction has {len(pred.point_labels)} point labels for {data.y.shape[0]} points"
+        )
+    ids = np.asarray(pred.section_ids)
+    if np.unique(ids).size != ids.size:
+        raise ValueError("the prediction names a section more than once")
+    unknown = np.setdiff1d(ids, data.runs.index.to_numpy())
+    if unknown.size:
+        raise ValueError(
+            f"the prediction names sections not in {data.name}: {unknown[:5].tolist()}"
+        )
+    for what, labels, allowed in (
+        ("point", pred.point_labels, POINT_LABELS),
+        ("section", pred.section_labels, SECTION_LABELS),
+    ):
+        bad = sorted(set(np.asarray(labels).tolist()) - set(allowed))
+        if bad:
+            raise ValueError(f"{what} labels {bad[:5]} are not among {tuple(allowed)}")
+
+
 def score_predictions(data: SectionData, pred: Prediction) -> dict[str, Any]:
     """Every metric of the module docstring for one prediction of ``data``."""
     from sklearn.metrics import adjusted_rand_score
 
+    _check_prediction(data, pred)
     points = _f1(data.y, pred.point_labels, POINT_LABELS)
     points["adjusted_rand_index"] = float(adjusted_rand_score(data.y, pred.point_labels))
     runs = data.runs.loc[pred.section_ids]
