@@ -260,3 +260,71 @@ def test_options_that_would_do_nothing_are_refused(tmp_path, capsys):
     assert "give --baselines" in _one_line_error(capsys, code)
     code = main(["config", "--out", ""])
     assert "--out '': give a file name" in _one_line_error(capsys, code)
+
+
+# ------------------------------------------------------------------------ replay, second round
+def test_an_output_never_overwrites_an_input(tmp_path, capsys):
+    table = tmp_path / "k.csv"
+    assert main(["stiffness", "--out", str(table)]) == 0
+    response = tmp_path / "r.npz"
+    short = ["--transient-revolutions", "1", "--record-revolutions", "2", "--strobes-only"]
+    assert main(["simulate", "--stiffness-csv", str(table), *short, "--out", str(response)]) == 0
+    capsys.readouterr()
+    before = response.read_bytes()
+    code = main(["diagnose", str(response), "--model", str(MODEL), "--csv", str(response)])
+    assert "would overwrite the input itself" in _one_line_error(capsys, code)
+    assert response.read_bytes() == before
+    data = ROOT / "datasets" / "heldout_depth"
+    code = main(["evaluate", "--model", str(MODEL), "--data", str(data),
+                 "--json", str(data / "scores.json")])  # fmt: skip
+    assert "lies inside the input directory" in _one_line_error(capsys, code)
+    assert not (data / "scores.json").exists()
+
+
+def test_a_revolution_model_reads_the_revolution_strobes_of_a_response(tmp_path, capsys):
+    from gearfault.cli.diagnose import _response_section
+    from gearfault.simulator.dynamics import Response
+
+    table, response = tmp_path / "k.csv", tmp_path / "r.npz"
+    assert main(["stiffness", "--out", str(table)]) == 0
+    short = ["--transient-revolutions", "1", "--record-revolutions", "3", "--strobes-only"]
+    assert main(["simulate", "--stiffness-csv", str(table), *short, "--out", str(response)]) == 0
+    resp = Response.load(response)
+    coords = ["y1", "v_y1"]
+    rev = _response_section(response, coords, "m.json", "revolution")
+    mesh = _response_section(response, coords, "m.json", "mesh")
+    assert rev.shape == (resp.revolution_strobe_state.shape[0], 2) and mesh.shape[0] == 3 * 21
+    np.testing.assert_array_equal(rev, resp.revolution_strobe_state[:, [0, 5]])
+
+
+def test_every_output_of_a_sweep_is_checked_before_the_runs(tmp_path, capsys):
+    out = tmp_path / "s"
+    (out / "runs.csv").mkdir(parents=True)
+    code = main(["sweep", "--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "2",
+                 "--out", str(out)])  # fmt: skip
+    assert "is a directory" in _one_line_error(capsys, code)
+    assert not (out / "sweep.npz").exists()
+
+
+def test_names_that_cannot_be_what_they_are_for(tmp_path, capsys):
+    code = main(["train", "--data", str(ROOT / "datasets" / "reference"), "--method", "dbscan",
+                 "--out", str(tmp_path) + "/"])  # fmt: skip
+    assert "give a model name" in _one_line_error(capsys, code)
+    code = main(["report", str(tmp_path), "--out", str(tmp_path / "r.pdf")])
+    assert "--out" in _one_line_error(capsys, code)
+    depth = str(ROOT / "datasets" / "heldout_depth")
+    code = main(["evaluate", "--model", str(MODEL), "--data", depth, "--split", "region:run_label"])
+    assert "the column is not numeric" in _one_line_error(capsys, code)
+
+
+def test_a_manifest_with_a_field_of_the_wrong_type_is_refused(tmp_path, capsys):
+    import json
+    import shutil
+
+    copy = tmp_path / "set"
+    shutil.copytree(ROOT / "datasets" / "heldout_depth", copy)
+    manifest = json.loads((copy / "manifest.json").read_text())
+    manifest["n_chunks"] = 2.5  # loaded 2 of 16 chunks before, silently
+    (copy / "manifest.json").write_text(json.dumps(manifest))
+    code = main(["evaluate", "--model", str(MODEL), "--data", str(copy)])
+    assert "field 'n_chunks' is missing or not of JSON type int" in _one_line_error(capsys, code)

@@ -83,6 +83,8 @@ def checked_output_dir(path: str, flag: str = "--out") -> Path:
     Refused up front (before any work) when it is a file or cannot be created or written to;
     it is not created here, so a command refused later leaves nothing behind.
     """
+    if not str(path):
+        raise ValueError(f"{flag} '': give a directory name")
     out = Path(path)
     if out.exists() and not out.is_dir():
         raise ValueError(f"{flag} {path!r}: exists and is not a directory")
@@ -136,6 +138,27 @@ def check_outputs(args: argparse.Namespace, **suffixes: tuple[str, ...] | None) 
     for name, allowed in suffixes.items():
         value = getattr(args, name, None)
         checked_output_file(None if value is None else str(value), f"--{name}", allowed)
+
+
+def refuse_overwriting_inputs(
+    args: argparse.Namespace, flags: tuple[str, ...], inputs: list[str | Path]
+) -> None:
+    """Refuse an output option (``args`` attribute names ``flags``) that is one of the
+    ``inputs`` or lies inside an input directory: writing it would destroy what was read."""
+    for flag in flags:
+        value = getattr(args, flag, None)
+        if value is None:
+            continue
+        out = Path(value).resolve()
+        for given in inputs:
+            inp = Path(given).resolve()
+            if out == inp:
+                raise ValueError(f"--{flag} {str(value)!r} would overwrite the input itself")
+            if inp.is_dir() and inp in out.parents:
+                raise ValueError(
+                    f"--{flag} {str(value)!r} lies inside the input directory {str(given)!r}; "
+                    "write results elsewhere (the input's files and checksums stay as read)"
+                )
 
 
 def add_config_argument(parser: argparse.ArgumentParser) -> None:

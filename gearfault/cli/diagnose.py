@@ -20,7 +20,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from gearfault.cli.common import FIGURE_SUFFIXES, check_outputs
+from gearfault.cli.common import FIGURE_SUFFIXES, check_outputs, refuse_overwriting_inputs
 
 NAME = "diagnose"
 HELP = "label the points and sections of a recording, a response file or a dataset"
@@ -56,8 +56,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _response_section(path: Path, coordinates: list[str], model_name: str) -> Any:
-    """The mesh-strobe section of a Response file; ``ValueError`` saying why when it is none."""
+def _response_section(
+    path: Path, coordinates: list[str], model_name: str, section: str = "mesh"
+) -> Any:
+    """The ``section`` ("mesh" or "revolution" strobes) of a Response file, in the model's
+    coordinates; ``ValueError`` saying why when it is none."""
     import numpy as np
 
     from gearfault.simulator.dynamics import STATE_NAMES, Response
@@ -75,7 +78,8 @@ def _response_section(path: Path, coordinates: list[str], model_name: str) -> An
         if c not in STATE_NAMES:
             raise ValueError(f"model coordinate {c!r} is not a state of a response {STATE_NAMES}")
         idx.append(STATE_NAMES.index(c))
-    return np.asarray(resp.mesh_strobe_state)[:, idx]
+    states = resp.revolution_strobe_state if section == "revolution" else resp.mesh_strobe_state
+    return np.asarray(states)[:, idx]
 
 
 def recording_options_for(
@@ -139,12 +143,18 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
     import pandas as pd
 
-    from gearfault.diagnosis.modelfile import load_model
+    from gearfault.diagnosis.modelfile import load_model, model_paths
     from gearfault.fileio import atomic_path, atomic_write_text
 
     model = load_model(args.model)
     est = model.estimator
     spec = model.input
+    if args.plot and spec.get("kind") != "section":
+        raise ValueError(
+            f"--plot draws Poincaré sections; this model ({model.path.name}) judges windows of "
+            "recordings, which have none"
+        )
+    refuse_overwriting_inputs(args, ("csv", "json", "plot"), [args.input, *model_paths(args.model)])
     path = Path(args.input)
     truth = None
     recording: dict[str, Any] | None = None
@@ -164,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
             X, groups = data.X, data.groups
             truth = data.runs["run_label"]
         elif path.suffix == ".npz":
-            X = _response_section(path, coords, model.path.name)
+            X = _response_section(path, coords, model.path.name, str(spec.get("section", "mesh")))
             groups = np.zeros(X.shape[0], dtype=np.int64)
         else:
             raise ValueError(

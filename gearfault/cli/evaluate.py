@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import argparse
 
-from gearfault.cli.common import check_outputs
+from gearfault.cli.common import check_outputs, refuse_overwriting_inputs
 
 NAME = "evaluate"
 HELP = "score a model on a dataset (held out, or refit on splits); fail under --min-macro-f1"
@@ -60,11 +60,13 @@ def run(args: argparse.Namespace) -> int:
         make_splits,
         score_predictions,
     )
-    from gearfault.diagnosis.modelfile import load_model
+    from gearfault.diagnosis.modelfile import load_model, model_paths
     from gearfault.fileio import atomic_write_text
 
     if args.min_macro_f1 is not None and not 0.0 <= args.min_macro_f1 <= 1.0:
         raise ValueError(f"--min-macro-f1 = {args.min_macro_f1:g} is out of range; allowed [0, 1]")
+    inputs = [*model_paths(args.model), args.data, *([args.train_data] if args.train_data else [])]
+    refuse_overwriting_inputs(args, ("json",), inputs)
     model = load_model(args.model)
     if model.input.get("kind") != "section":
         raise ValueError(

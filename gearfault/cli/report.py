@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import argparse
 
+from gearfault.cli.common import check_outputs
+
 NAME = "report"
 HELP = "build one self-contained HTML report from the outputs in a results directory"
 
@@ -38,6 +40,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if not args.results_dir:
         raise ValueError("give RESULTS_DIR (or --layout)")
+    check_outputs(args, out=(".html",))  # before the (long) rendering
     result = build_report(args.results_dir, args.out, title=args.title)
     for s in result.sections:
         print(f"  {s.title:62s} {s.status:13s} {s.summary}")

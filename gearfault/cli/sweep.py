@@ -19,6 +19,7 @@ from gearfault.cli.common import (
     add_operating_arguments,
     check_outputs,
     checked_output_dir,
+    checked_output_file,
     scenario_from_args,
     user_to_si,
 )
@@ -236,6 +237,8 @@ def run(args: argparse.Namespace) -> int:
             f"{args.crack_depths or '0'}): give a depth > 0, e.g. --crack-depths 0,3e-3"
         )
     out = checked_output_dir(args.out)
+    for file_name in ("sweep.npz", "runs.csv"):  # both, before the runs: never one without the other
+        checked_output_file(str(out / file_name), "--out")
     start = time.perf_counter()
     result = bifurcation_sweep(
         name,

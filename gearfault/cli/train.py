@@ -114,6 +114,11 @@ def run(args: argparse.Namespace) -> int:
     from gearfault.cli.common import checked_output_file
     from gearfault.diagnosis.modelfile import model_paths, save_model
 
+    if not str(args.out) or str(args.out).endswith(("/", "\\")) or Path(args.out).is_dir():
+        raise ValueError(
+            f"--out {str(args.out)!r}: give a model name (MODEL writes MODEL.json + MODEL.npz), "
+            "not a directory"
+        )
     for path in model_paths(args.out):  # both files, before the fit: never one without the other
         checked_output_file(str(path), "--out")
     if args.recordings is not None:

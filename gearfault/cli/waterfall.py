@@ -11,6 +11,7 @@ from gearfault.cli.common import (
     add_operating_arguments,
     check_outputs,
     checked_output_dir,
+    checked_output_file,
     scenario_from_args,
     user_to_si,
 )
@@ -87,6 +88,8 @@ def run(args: argparse.Namespace) -> int:
     speeds = np.linspace(first, last, args.num)
     depths = parse_depths(args.crack_depths)
     out = checked_output_dir(args.out)
+    for file_name in ("waterfall.npz", "waterfall.csv"):  # both, before the runs
+        checked_output_file(str(out / file_name), "--out")
     start = time.perf_counter()
     result = waterfall(
         speeds,

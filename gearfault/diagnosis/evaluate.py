@@ -248,6 +248,11 @@ def make_splits(data: SectionData, spec: str, seed: int = 0) -> list[Split]:
         param, _, which = arg.partition(":")
         if param not in runs.columns:
             raise ValueError(f"region:{param}: no runs column {param!r}")
+        if runs[param].dtype.kind not in "iuf":
+            raise ValueError(
+                f"region:{param}: the column is not numeric (dtype {runs[param].dtype}); a region "
+                "split cuts an operating parameter at its median"
+            )
         which = which.upper() or "HIGH"
         if which not in ("LOW", "HIGH"):
             raise ValueError(f"region:{param}:{which}: choose LOW or HIGH")

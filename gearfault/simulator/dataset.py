@@ -1061,14 +1061,39 @@ def _read_manifest(root: Path) -> dict[str, Any]:
         manifest: dict[str, Any] = json.loads(path.read_text(encoding="utf-8"))
     except ValueError as exc:
         raise DatasetCorrupted(root, [f"{MANIFEST}: not valid JSON ({exc})"]) from exc
-    if manifest.get("format") != FORMAT:
+    if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
         raise ValueError(f"{str(path)!r} is not a gearfault dataset manifest")
     if manifest.get("schema_version") != SCHEMA_VERSION:
         raise ValueError(
             f"dataset {str(root)!r} has schema version {manifest.get('schema_version')!r}; this "
             f"gearfault reads version {SCHEMA_VERSION}"
         )
+    for key, kind in _MANIFEST_FIELDS.items():
+        value = manifest.get(key)
+        if not isinstance(value, kind) or isinstance(value, bool):
+            raise DatasetCorrupted(
+                root, [f"{MANIFEST}: field {key!r} is missing or not of JSON type {kind.__name__}"]
+            )
+    if manifest["n_chunks"] < 1 or manifest["n_runs"] < 0:
+        raise DatasetCorrupted(
+            root,
+            [f"{MANIFEST}: n_chunks = {manifest['n_chunks']}, n_runs = {manifest['n_runs']}"],
+        )
     return manifest
+
+
+_MANIFEST_FIELDS: dict[str, type] = {
+    "recipe": dict,
+    "thresholds": dict,
+    "sensor": dict,
+    "sections": dict,
+    "n_runs": int,
+    "n_points": int,
+    "n_chunks": int,
+    "files": dict,
+}
+"""Fields every manifest holds, with their JSON types (a hand-edited or resealed manifest is
+refused naming the field, not met by an AttributeError deep in a loader)."""
 
 
 def verify_dataset(path: str | os.PathLike[str]) -> dict[str, Any]:
