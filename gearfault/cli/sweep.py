@@ -237,7 +237,7 @@ def run(args: argparse.Namespace) -> int:
             f"{args.crack_depths or '0'}): give a depth > 0, e.g. --crack-depths 0,3e-3"
         )
     out = checked_output_dir(args.out)
-    for file_name in ("sweep.npz", "runs.csv"):  # both, before the runs: never one without the other
+    for file_name in ("sweep.npz", "runs.csv"):  # both before the runs: never one without the other
         checked_output_file(str(out / file_name), "--out")
     start = time.perf_counter()
     result = bifurcation_sweep(
