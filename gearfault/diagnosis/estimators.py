@@ -1057,6 +1057,17 @@ def _search_from(d: dict[str, Any] | None) -> EpsSearch | None:
     )
 
 
+def _glosh_threshold(scores: FloatArray, alpha: float) -> tuple[float, float]:
+    """(threshold, false-alarm share): the smallest GLOSH score threshold (or 1) whose share of
+    ``scores`` above it is ≤ ``alpha``, else the one of least share; NaN scores count as 1."""
+    sc = np.nan_to_num(scores, nan=1.0)
+    candidates = np.unique(np.concatenate((sc, [1.0])))
+    fas = np.array([np.mean(sc > g) for g in candidates])
+    ok = np.flatnonzero(fas <= alpha)
+    k = int(ok[0]) if ok.size else int(np.argmin(fas))
+    return float(candidates[k]), float(fas[k])
+
+
 def _logo_folds(groups: NDArray[np.generic], max_folds: int = 10) -> list[NDArray[np.bool_]]:
     """Held-out masks: one per group (at most ``max_folds``, groups pooled round-robin in the
     sorted order of their ids, so the folds do not depend on the order of the rows)."""
@@ -1523,39 +1534,25 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
                 f"training points, got {z.shape[0]}"
             )
         folds = _logo_folds(groups)
-        held_labels, held_scores = [], []
+        held_scores = []
         for held in folds:
             train = z[~held]
             if train.shape[0] < self.min_cluster_size:
                 continue
             hd = self._reference_clusterer(train)
-            lab, _, score = _reference_scores(hd, z[held])
-            held_labels.append(lab)
+            _, _, score = _reference_scores(hd, z[held])
             held_scores.append(score)
-        alpha = float(self.false_alarm_rate)
+        self.clusterer_ = self._reference_clusterer(z)
         if held_scores:
-            lab = np.concatenate(held_labels)
-            sc = np.nan_to_num(np.concatenate(held_scores), nan=1.0)
-            candidates = np.unique(np.concatenate((sc, [1.0])))
-            fas = np.array([np.mean(sc > g) for g in candidates])
-            ok = np.flatnonzero(fas <= alpha)
-            k = int(ok[0]) if ok.size else int(np.argmin(fas))
-            threshold = float(candidates[k])
-            cv_fa = float(fas[k])
+            scores = np.concatenate(held_scores)
         else:
             # one group (or too few points to leave one out): the in-sample GLOSH scores, the
             # same rule — a threshold of 1 would be one no score can exceed
-            hd = self._reference_clusterer(z)
-            _, _, score = _reference_scores(hd, z)
-            sc = np.nan_to_num(score, nan=1.0)
-            candidates = np.unique(np.concatenate((sc, [1.0])))
-            fas = np.array([np.mean(sc > g) for g in candidates])
-            ok = np.flatnonzero(fas <= alpha)
-            threshold = float(candidates[int(ok[0]) if ok.size else int(np.argmin(fas))])
-            cv_fa = float("nan")
+            _, _, scores = _reference_scores(self.clusterer_, z)
+        threshold, share = _glosh_threshold(scores, float(self.false_alarm_rate))
+        cv_fa = share if held_scores else float("nan")
         self.glosh_threshold_ = threshold
         self.reference_points_ = z.copy()
-        self.clusterer_ = self._reference_clusterer(z)
         self.reference_labels_ = np.asarray(self.clusterer_.labels_, dtype=np.int64)
         self.eps_ = float("nan")
         return {"cv_false_alarm": cv_fa, "search": None}
