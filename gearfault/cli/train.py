@@ -293,15 +293,14 @@ def recording_options(args: argparse.Namespace) -> dict[str, object]:
                 f"{flag} brackets the period estimate; with --rpm the period is "
                 "fs·60/rpm samples (leave it out)"
             )
-    for path in args.recordings:  # the speed must fit every recording's sampling rate
-        rpm_to_shaft_frequency(args.rpm, fs=fs if fs is not None else stated_sampling_rate(path))
-    if fs is None:
-        for path in args.recordings:
-            if stated_sampling_rate(path) is None:
-                raise ValueError(
-                    f"--rpm needs the sampling rate: {path} states none (no time column, WAV "
-                    "header or fs entry); give --fs HZ"
-                )
+    for path in args.recordings:  # every recording has a rate, and the speed fits it
+        rate = fs if fs is not None else stated_sampling_rate(path)
+        if rate is None:
+            raise ValueError(
+                f"--rpm needs the sampling rate: {path} states none (no time column, WAV "
+                "header or fs entry); give --fs HZ"
+            )
+        rpm_to_shaft_frequency(args.rpm, fs=rate)
     kind = "mesh-phase" if args.track_mesh_phase else "speed"
     options.update(revolution_source=kind, shaft_frequency=shaft_frequency, fs=fs)
     return options

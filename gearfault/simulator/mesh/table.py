@@ -246,17 +246,17 @@ class StiffnessTable:
             raise ValueError(
                 f"{str(p)!r}: the first row must be the header 'angle_rad,stiffness_N_per_m'"
             )
-        body = list(reader)
-        for number, r in enumerate(body, start=2):
+        values = []
+        for number, r in enumerate(reader, start=2):
             if len(r) != len(header):
                 raise ValueError(
                     f"{str(p)!r}: data row {number} has {len(r)} fields, the header {len(header)}"
                 )
             try:
-                [float(v) for v in r]
+                values.append([float(v) for v in r])
             except ValueError as exc:
                 raise ValueError(f"{str(p)!r}: data row {number} is not numeric: {exc}") from exc
-        data = np.array([[float(v) for v in r] for r in body], dtype=np.float64)
+        data = np.array(values, dtype=np.float64)
         if data.ndim != 2 or data.shape[0] == 0:
             raise ValueError(f"{str(p)!r}: no stiffness rows")
         teeth = pinion_teeth if pinion_teeth is not None else meta.get("pinion_teeth")
