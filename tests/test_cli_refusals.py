@@ -16,6 +16,7 @@ import pytest
 
 import gearfault.parallel as parallel
 from gearfault.cli import main
+from gearfault.diagnosis.modelfile import load_model
 from gearfault.fileio import atomic_write_text
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -290,9 +291,10 @@ def test_a_revolution_model_reads_the_revolution_strobes_of_a_response(tmp_path,
     short = ["--transient-revolutions", "1", "--record-revolutions", "3", "--strobes-only"]
     assert main(["simulate", "--stiffness-csv", str(table), *short, "--out", str(response)]) == 0
     resp = Response.load(response)
-    coords = ["y1", "v_y1"]
-    rev = _response_section(response, coords, "m.json", "revolution")
-    mesh = _response_section(response, coords, "m.json", "mesh")
+    model = load_model(MODEL)
+    mesh = _response_section(response, model)
+    model.input = {**model.input, "section": "revolution", "strobes_per_revolution": 1}
+    rev = _response_section(response, model)
     assert rev.shape == (resp.revolution_strobe_state.shape[0], 2) and mesh.shape[0] == 3 * 21
     np.testing.assert_array_equal(rev, resp.revolution_strobe_state[:, [0, 5]])
 
@@ -328,3 +330,83 @@ def test_a_manifest_with_a_field_of_the_wrong_type_is_refused(tmp_path, capsys):
     (copy / "manifest.json").write_text(json.dumps(manifest))
     code = main(["evaluate", "--model", str(MODEL), "--data", str(copy)])
     assert "field 'n_chunks' is missing or not of JSON type int" in _one_line_error(capsys, code)
+
+
+OTHER_SECTIONS = """
+name = "other-{tag}"
+seed = 5
+[design]
+method = "grid"
+chunk_runs = 2
+[design.operating]
+backlash = 1.0e-5
+error_amplitude = 3.0e-5
+mesh_damping_ratio = 0.05
+[design.crack]
+depth = [2.0e-3]
+[sensor]
+quantity = "displacement"
+samples_per_mesh_period = 16
+[record]
+spectrum_revolutions = 4
+series_revolutions = 2
+spectrum_window = "boxcar"
+[mesh]
+slices = 20
+positions_per_mesh_period = 32
+[integration]
+steps_per_mesh_period = 64
+transient_revolutions = 30
+record_revolutions = 6
+{extra}
+"""
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (
+            "[pair.pinion]\nteeth = 23\n",
+            "23 strobes per pinion revolution (its pinion's tooth count for mesh sections); "
+            "model reference-dbscan.json was trained on 21",
+        ),
+        (
+            '[sections]\ncoordinates = ["z1", "v_z1"]\n',
+            "sections of coordinates (z1, v_z1); model reference-dbscan.json was trained on "
+            "(y1, v_y1)",
+        ),
+    ],
+)
+def test_sections_of_another_pinion_or_coordinates_are_refused(tmp_path, capsys, extra, message):
+    """A 21-tooth y₁ model judged a 23-tooth or a z₁ dataset as if it were its own (exit 0)."""
+    from gearfault.simulator.dataset import generate_dataset
+
+    recipe = tmp_path / "other.toml"
+    recipe.write_text(OTHER_SECTIONS.format(tag="x", extra=extra))
+    data = tmp_path / "set"
+    generate_dataset(recipe, data, backend="sequential", progress=False)
+    for argv in (["evaluate", "--model", str(MODEL), "--data", str(data)],
+                 ["diagnose", "--model", str(MODEL), str(data)]):  # fmt: skip
+        assert _one_line_error(capsys, main(argv)) == f"gearfault: error: dataset {data}: {message}"
+    out = tmp_path / "m"
+    code = main(["train", "--data", str(ROOT / "datasets" / "heldout_depth"), "--method", "dbscan",
+                 "--out", str(out), "--heldout", str(data)])  # fmt: skip
+    trained = f"--data {ROOT / 'datasets' / 'heldout_depth'} has"
+    assert _one_line_error(capsys, code) == (
+        f"gearfault: error: --heldout {data}: "
+        + message.replace("model reference-dbscan.json was trained on", trained)
+    )
+    assert not list(tmp_path.glob("m.*"))
+
+
+def test_a_response_of_another_pinion_is_refused(tmp_path, capsys):
+    config, response = tmp_path / "c.toml", tmp_path / "r23.npz"
+    config.write_text("[pair.pinion]\nteeth = 23\n")
+    short = ["--transient-revolutions", "1", "--record-revolutions", "3", "--strobes-only"]
+    assert main(["simulate", "--config", str(config), *short, "--out", str(response)]) == 0
+    capsys.readouterr()
+    code = main(["diagnose", "--model", str(MODEL), str(response)])
+    assert _one_line_error(capsys, code) == (
+        f"gearfault: error: response {response}: 23 strobes per pinion revolution (its "
+        "pinion's tooth count for mesh sections); model reference-dbscan.json was trained on 21"
+    )

@@ -330,9 +330,10 @@ def test_section_model_refuses_recording_flags(
             f"gearfault: error: {flag} applies to recordings; this model (ref-hdbscan.json) "
             "judges Poincaré sections\n"
         )
-    rc = main(["train", "--data", str(HELDOUT), "--method", "dbscan", "--out", "x", "--rpm", "1"])
-    assert rc == 2
-    assert capsys.readouterr().err == (
-        "gearfault: error: --rpm applies to --recordings; a dataset's sections need no "
-        "revolutions\n"
-    )
+    for flags in (["--rpm", "1"], ["--teeth", "160"], ["--window-revs", "4"], ["--no-log"]):
+        rc = main(["train", "--data", str(HELDOUT), "--method", "dbscan", "--out", "x", *flags])
+        assert rc == 2
+        assert capsys.readouterr().err == (
+            f"gearfault: error: {flags[0]} applies to --recordings (window features); a "
+            "dataset's sections need no windows or revolutions\n"
+        )

@@ -163,6 +163,42 @@ def test_a_resealed_malformed_document_is_refused_not_crashed(tmp_path, changes,
         load_model(json_path)
 
 
+@pytest.mark.parametrize(
+    ("cls", "reference", "key", "value", "allowed"),
+    [
+        (DBSCANDiagnoser, "section", "eps_", "nan", r"\(0, inf\), finite"),
+        (DBSCANDiagnoser, "section", "eps_", -1.0, r"\(0, inf\), finite"),
+        (DBSCANDiagnoser, "healthy", "eps_", 0.0, r"\(0, inf\), finite"),
+        (DBSCANDiagnoser, "section", "noise_eps_", "inf", r"\(0, inf\), finite"),
+        (DBSCANDiagnoser, "section", "rate_", 0.0, r"\(0, inf\), finite"),
+        (DBSCANDiagnoser, "section", "section_fault_share_", 1.5, r"\[0, 1\]"),
+        (HDBSCANDiagnoser, "section", "eps_", "-inf", r"\(0, inf\), finite"),
+        (HDBSCANDiagnoser, "healthy", "glosh_threshold_", 2.0, r"\[0, 1\]"),
+        (HDBSCANDiagnoser, "section", "chaos_rule_", "nan", "any finite number"),
+    ],
+)
+def test_a_resealed_fitted_radius_out_of_range_is_refused(
+    tmp_path, cls, reference, key, value, allowed
+):
+    """A fitted radius no fit can give (nan, negative, infinite) is refused on load: with
+    eps_ = nan the DBSCAN diagnoser called all 420 points of a cracked section faults (40 of
+    them are), with its confidence intact."""
+    est, _, _ = fitted(cls, reference)
+    json_path, _ = save_model(tmp_path / "m", est, input_spec={}, card=CARD)
+    doc = json.loads(json_path.read_text())
+    name = key
+    if key == "chaos_rule_":
+        name = "divergence_threshold"
+        doc["fitted"][key][name] = value
+    else:
+        doc["fitted"][key] = value
+    reseal(json_path, doc)
+    with pytest.raises(
+        ModelFileError, match=rf"fitted {name} = .* is out of range; allowed {allowed}"
+    ):
+        load_model(json_path)
+
+
 @pytest.mark.parametrize("cls", [DBSCANDiagnoser, HDBSCANDiagnoser])
 def test_a_file_from_before_crack_arc_behaves_as_it_did(tmp_path, cls):
     """A file without the ``crack_arc`` option loads with it off, as it was written."""

@@ -56,28 +56,32 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _response_section(
-    path: Path, coordinates: list[str], model_name: str, section: str = "mesh"
-) -> Any:
-    """The ``section`` ("mesh" or "revolution" strobes) of a Response file, in the model's
-    coordinates; ``ValueError`` saying why when it is none."""
+def _response_section(path: Path, model: Any) -> Any:
+    """The model's section ("mesh" or "revolution" strobes) of a Response file, in the
+    model's coordinates; ``ValueError`` saying why when it is none or when the run's pinion
+    has another tooth count than the model was trained on."""
     import numpy as np
 
     from gearfault.simulator.dynamics import STATE_NAMES, Response
 
+    section = str(model.input.get("section", "mesh"))
+    coordinates = [str(c) for c in model.input.get("coordinates", ["y1", "v_y1"])]
     try:
         resp = Response.load(path)
     except (ValueError, KeyError, OSError) as exc:
         reason = " ".join(str(exc).split())
         raise ValueError(
-            f"{reason}; this model ({model_name}) judges Poincaré sections: give a response "
-            ".npz or a dataset directory"
+            f"{reason}; this model ({model.path.name}) judges Poincaré sections: give a "
+            "response .npz or a dataset directory"
         ) from exc
     idx = []
     for c in coordinates:
         if c not in STATE_NAMES:
             raise ValueError(f"model coordinate {c!r} is not a state of a response {STATE_NAMES}")
         idx.append(STATE_NAMES.index(c))
+    teeth = resp.parameters.get("pair", {}).get("pinion", {}).get("teeth")
+    if section == "mesh" and teeth is not None:
+        model.check_sections(coordinates, int(teeth), f"response {path}")
     states = resp.revolution_strobe_state if section == "revolution" else resp.mesh_strobe_state
     return np.asarray(states)[:, idx]
 
@@ -166,15 +170,15 @@ def run(args: argparse.Namespace) -> int:
                     f"{flag} applies to recordings; this model ({model.path.name}) judges "
                     "Poincaré sections"
                 )
-        coords = [str(c) for c in spec.get("coordinates", ["y1", "v_y1"])]
         if path.is_dir():
             from gearfault.diagnosis.evaluate import load_sections
 
             data = load_sections(path, str(spec.get("section", "mesh")))
+            model.check_sections(data.coordinates, data.strobes_per_revolution, f"dataset {path}")
             X, groups = data.X, data.groups
             truth = data.runs["run_label"]
         elif path.suffix == ".npz":
-            X = _response_section(path, coords, model.path.name, str(spec.get("section", "mesh")))
+            X = _response_section(path, model)
             groups = np.zeros(X.shape[0], dtype=np.int64)
         else:
             raise ValueError(

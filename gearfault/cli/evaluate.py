@@ -74,6 +74,7 @@ def run(args: argparse.Namespace) -> int:
             "a section model (use gearfault diagnose on recordings)"
         )
     data = load_sections(args.data, str(model.input.get("section", "mesh")))
+    model.check_sections(data.coordinates, data.strobes_per_revolution, f"dataset {args.data}")
     name = type(model.estimator).__name__.replace("Diagnoser", "")
     baselines = {
         "k-means": KMeansBaseline(),
@@ -97,6 +98,9 @@ def run(args: argparse.Namespace) -> int:
             if not args.train_data:
                 raise ValueError("--baselines with --split heldout needs --train-data DIR")
             train = load_sections(args.train_data, data.section)
+            model.check_sections(
+                train.coordinates, train.strobes_per_revolution, f"--train-data {args.train_data}"
+            )
             extra = evaluate_methods(baselines, train, [], test_data=data)
             for key, by_snr in extra.items():
                 results[f"held-out {data.name}"]["clean"].update(by_snr["clean"])

@@ -54,10 +54,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="COLS",
         help="comma-separated feature columns (default a1.sideband_level_factor,a1.sideband_index)",
     )
-    g.add_argument("--teeth", type=int, default=160, metavar="Z", help="mesh order per period")
-    g.add_argument("--sideband-spacing", type=int, default=5, metavar="ORDERS")
-    g.add_argument("--window-revs", type=int, default=4, metavar="N")
-    g.add_argument("--channels", nargs="+", default=["a1"], metavar="CH")
+    g.add_argument("--teeth", type=int, metavar="Z", help="mesh order per period (default 160)")
+    g.add_argument(
+        "--sideband-spacing", type=int, metavar="ORDERS", help="sideband spacing (default 5)"
+    )
+    g.add_argument(
+        "--window-revs", type=int, metavar="N", help="revolutions per window (default 4)"
+    )
+    g.add_argument("--channels", nargs="+", metavar="CH", help="channel names (default a1)")
     g.add_argument(
         "--rpm",
         type=float,
@@ -112,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
 
     from gearfault import __version__
     from gearfault.cli.common import checked_output_file
-    from gearfault.diagnosis.modelfile import model_paths, save_model
+    from gearfault.diagnosis.modelfile import check_section_input, model_paths, save_model
 
     if not str(args.out) or str(args.out).endswith(("/", "\\")) or Path(args.out).is_dir():
         raise ValueError(
@@ -141,11 +145,16 @@ def run(args: argparse.Namespace) -> int:
         given = [f for f, v in (("--rpm", args.rpm), ("--fs", args.fs),
                                 ("--min-period", args.min_period),
                                 ("--max-period", args.max_period),
-                                ("--track-mesh-phase", args.track_mesh_phase or None))
+                                ("--track-mesh-phase", args.track_mesh_phase or None),
+                                ("--features", args.features), ("--teeth", args.teeth),
+                                ("--sideband-spacing", args.sideband_spacing),
+                                ("--window-revs", args.window_revs),
+                                ("--channels", args.channels), ("--no-log", args.no_log or None))
                  if v is not None]  # fmt: skip
         if given:
             raise ValueError(
-                f"{given[0]} applies to --recordings; a dataset's sections need no revolutions"
+                f"{given[0]} applies to --recordings (window features); a dataset's sections "
+                "need no windows or revolutions"
             )
         from gearfault.diagnosis.evaluate import (
             EstimatorMethod,
@@ -160,15 +169,26 @@ def run(args: argparse.Namespace) -> int:
             if twins.empty:
                 raise ValueError(f"{args.data} has no regular healthy twin to train on")
             data = data.subset(twins.to_numpy())
-        est = _estimator(args, strobes_per_revolution=data.strobes_per_revolution)
-        labels = None if args.healthy_only else data.y
-        est.fit(data.X, labels, data.groups)  # type: ignore[attr-defined]
         input_spec = {
             "kind": "section",
             "section": args.section,
             "coordinates": list(data.coordinates),
             "strobes_per_revolution": data.strobes_per_revolution,
         }
+        heldout_sets = []  # read and checked before the fit: a damaged one costs no fitting time
+        for held in args.heldout:
+            test = load_sections(held, args.section)
+            check_section_input(
+                input_spec,
+                test.coordinates,
+                test.strobes_per_revolution,
+                f"--heldout {held}",
+                trained=f"--data {args.data} has",
+            )
+            heldout_sets.append(test)
+        est = _estimator(args, strobes_per_revolution=data.strobes_per_revolution)
+        labels = None if args.healthy_only else data.y
+        est.fit(data.X, labels, data.groups)  # type: ignore[attr-defined]
         card["training_data"] = {
             "path": str(args.data),
             "dataset_recipe_sha256": data.fingerprint,
@@ -181,8 +201,7 @@ def run(args: argparse.Namespace) -> int:
         scores: dict[str, object] = {}
         method = EstimatorMethod(lambda: est)
         method.estimator = est
-        for held in args.heldout:
-            test = load_sections(held, args.section)
+        for test in heldout_sets:
             m = score_predictions(test, method.predict(test))
             scores[test.name] = _summary(m)
         card["heldout_scores"] = scores
@@ -198,9 +217,9 @@ def run(args: argparse.Namespace) -> int:
             frame = recording_windows(path, options)
             if len(frame) < need:
                 raise ValueError(
-                    f"{path} gives {len(frame)} window(s) of {args.window_revs} revolutions; "
-                    f"training needs at least min_samples = {need} per recording (lower "
-                    "--window-revs or give longer recordings)"
+                    f"{path} gives {len(frame)} window(s) of {options['window_revolutions']} "
+                    f"revolutions; training needs at least min_samples = {need} per recording "
+                    "(lower --window-revs or give longer recordings)"
                 )
             periods.append(float(frame["period_samples"].mean()))
             print(f"  {path}: {len(frame)} windows, revolution period {periods[-1]:.6g} samples")
@@ -271,12 +290,16 @@ def recording_options(args: argparse.Namespace) -> dict[str, object]:
         rpm_to_shaft_frequency,
         stated_sampling_rate,
     )
+    from gearfault.diagnosis.realdata import RECORDING_OPTIONS
 
     options: dict[str, object] = {
-        "teeth": args.teeth,
-        "sideband_spacing": args.sideband_spacing,
-        "window_revolutions": args.window_revs,
-        "channels": list(args.channels),
+        key: RECORDING_OPTIONS[key] if value is None else value
+        for key, value in (
+            ("teeth", args.teeth),
+            ("sideband_spacing", args.sideband_spacing),
+            ("window_revolutions", args.window_revs),
+            ("channels", list(args.channels or RECORDING_OPTIONS["channels"])),
+        )
     }
     fs = checked_fs(args.fs)
     if args.rpm is None:  # (a sampling rate then only converts the period to a frequency)

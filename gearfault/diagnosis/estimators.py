@@ -209,6 +209,19 @@ def _check_number(
     return v
 
 
+def _fitted_number(
+    scalars: dict[str, Any], key: str, lo: float, hi: float, *, lo_open: bool = False
+) -> float:
+    """A fitted scalar read back from a model file, refused outside the range a fit gives."""
+    value = float(scalars[key])
+    if not math.isfinite(value) or value < lo or value > hi or (lo_open and value == lo):
+        allowed = "any finite number" if lo == -math.inf else f"{'(' if lo_open else '['}{lo:g}, "
+        if lo != -math.inf:
+            allowed += f"{hi:g}]" if math.isfinite(hi) else "inf), finite"
+        raise ValueError(f"fitted {key} = {value!r} is out of range; allowed {allowed}")
+    return value
+
+
 def _check_count(name: str, value: Any, lo: int, hi: int, *, none: bool = False) -> int | None:
     if value is None and none:
         return None
@@ -997,15 +1010,19 @@ class _BaseDiagnoser(BaseEstimator):
         self._specific_checks()
         self.n_features_in_ = int(scalars["n_features_in_"])
         self.scaling_ = str(scalars["scaling_"])
-        self.rate_ = float(scalars["rate_"])
-        self.noise_eps_ = float(scalars["noise_eps_"])
-        self.section_fault_share_ = float(scalars["section_fault_share_"])
+        self.rate_ = _fitted_number(scalars, "rate_", 0.0, math.inf, lo_open=True)
+        self.noise_eps_ = (
+            float("nan")  # no noise radius in reference mode
+            if self.reference == "healthy"
+            else _fitted_number(scalars, "noise_eps_", 0.0, math.inf, lo_open=True)
+        )
+        self.section_fault_share_ = _fitted_number(scalars, "section_fault_share_", 0.0, 1.0)
         cr = scalars["chaos_rule_"]
         self.chaos_rule_ = R.ChaosRule(
-            float(cr["recurrence_threshold"]),
-            float(cr["determinism_threshold"]),
-            float(cr["divergence_threshold"]),
-            float(cr["sharpness"]),
+            _fitted_number(cr, "recurrence_threshold", -math.inf, math.inf),
+            _fitted_number(cr, "determinism_threshold", -math.inf, math.inf),
+            _fitted_number(cr, "divergence_threshold", -math.inf, math.inf),
+            _fitted_number(cr, "sharpness", 0.0, math.inf, lo_open=True),
         )
         self.chaos_rule_training_balanced_accuracy_ = float(
             scalars["chaos_rule_training_balanced_accuracy_"]
@@ -1017,7 +1034,10 @@ class _BaseDiagnoser(BaseEstimator):
         if self.reference == "healthy":
             self.scale_centre_ = np.asarray(arrays["scale_centre_"], dtype=np.float64)
             self.scale_scale_ = np.asarray(arrays["scale_scale_"], dtype=np.float64)
-            self.reference_cv_false_alarm_ = float(scalars["reference_cv_false_alarm_"])
+            fa = float(scalars["reference_cv_false_alarm_"])  # nan: one recording, no CV
+            self.reference_cv_false_alarm_ = (
+                fa if math.isnan(fa) else _fitted_number(scalars, "reference_cv_false_alarm_", 0, 1)
+            )
         self._restore_specific(scalars, arrays)
         return self
 
@@ -1296,7 +1316,7 @@ class DBSCANDiagnoser(_BaseDiagnoser):
             arrays["core_samples_"] = np.asarray(self.core_samples_)
 
     def _restore_specific(self, scalars: dict[str, Any], arrays: dict[str, FloatArray]) -> None:
-        self.eps_ = float(scalars["eps_"])
+        self.eps_ = _fitted_number(scalars, "eps_", 0.0, math.inf, lo_open=True)
         if self.reference == "healthy":
             self.core_samples_ = np.asarray(arrays["core_samples_"], dtype=np.float64)
 
@@ -1574,8 +1594,12 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
             arrays["reference_labels_"] = np.asarray(self.reference_labels_, dtype=np.float64)
 
     def _restore_specific(self, scalars: dict[str, Any], arrays: dict[str, FloatArray]) -> None:
-        self.eps_ = float(scalars["eps_"])
-        self.glosh_threshold_ = float(scalars["glosh_threshold_"])
+        self.eps_ = (
+            float("nan")  # the GLOSH threshold decides in reference mode
+            if self.reference == "healthy"
+            else _fitted_number(scalars, "eps_", 0.0, math.inf, lo_open=True)
+        )
+        self.glosh_threshold_ = _fitted_number(scalars, "glosh_threshold_", 0.0, 1.0)
         if self.reference == "healthy":
             self.reference_points_ = np.asarray(arrays["reference_points_"], dtype=np.float64)
             self.clusterer_ = self._reference_clusterer(self.reference_points_)

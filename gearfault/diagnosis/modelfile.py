@@ -28,6 +28,7 @@ import hashlib
 import io
 import json
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -43,6 +44,7 @@ __all__ = [
     "ModelFile",
     "ModelFileError",
     "array_digest",
+    "check_section_input",
     "load_model",
     "model_paths",
     "read_document",
@@ -89,6 +91,62 @@ class ModelFile:
         self.input = input_spec
         self.card = card
         self.path = path
+
+    def check_sections(
+        self, coordinates: Sequence[str], strobes_per_revolution: int, source: str
+    ) -> None:
+        """Refuse sections the model was not trained on (see :func:`check_section_input`)."""
+        check_section_input(
+            self.input,
+            coordinates,
+            strobes_per_revolution,
+            source,
+            f"model {self.path.name} was trained on",
+        )
+
+
+def check_section_input(
+    input_spec: dict[str, Any],
+    coordinates: Sequence[str],
+    strobes_per_revolution: int,
+    source: str,
+    trained: str = "the model was trained on",
+) -> None:
+    """``ValueError`` unless sections of ``source`` are of the kind ``input_spec`` describes.
+
+    A section model judges points in the phase plane of the coordinates it was trained on,
+    grouped by its strobes per pinion revolution (z₁ for mesh sections): sections of other
+    coordinates, or of a pinion with another tooth count, would be judged as if they were
+    those, and the verdicts would mean nothing.
+
+    Parameters
+    ----------
+    input_spec : dict
+        The model's input description (``kind`` "section"; ``coordinates`` and
+        ``strobes_per_revolution`` are compared when present: files written before they were
+        recorded are not refused).
+    coordinates : sequence of str
+        The two state names of the sections to judge (e.g. ``("y1", "v_y1")``).
+    strobes_per_revolution : int
+        Their strobes per pinion revolution (z₁ for mesh sections, 1 for revolution ones).
+    source : str
+        Where they come from (named in the message).
+    trained : str
+        What the sections are compared with, as the message says it ("model M was trained
+        on", "--data D has").
+    """
+    want = input_spec.get("coordinates")
+    if want is not None and [str(c) for c in want] != [str(c) for c in coordinates]:
+        raise ValueError(
+            f"{source}: sections of coordinates ({', '.join(map(str, coordinates))}); {trained} "
+            f"({', '.join(map(str, want))})"
+        )
+    teeth = input_spec.get("strobes_per_revolution")
+    if teeth is not None and int(teeth) != int(strobes_per_revolution):
+        raise ValueError(
+            f"{source}: {int(strobes_per_revolution)} strobes per pinion revolution (its pinion's "
+            f"tooth count for mesh sections); {trained} {int(teeth)}"
+        )
 
 
 def model_paths(path: str | Path) -> tuple[Path, Path]:
