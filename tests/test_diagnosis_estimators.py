@@ -572,6 +572,15 @@ def test_bad_input_is_refused_with_clear_messages():
         ),
     ):
         DBSCANDiagnoser().fit(X, None, np.r_[g[1:], g[:1]])
+    mixed = np.asarray(g, dtype=object)
+    mixed[mixed == mixed[0]] = "run-a"  # NumPy's own "'<' not supported" TypeError before
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "groups mixes section ids of types int, str; give ids of one type (all int or all str)"
+        ),
+    ):
+        DBSCANDiagnoser().fit(X, None, mixed)
     with pytest.raises(
         ValueError,
         match=re.escape(

@@ -109,6 +109,32 @@ def test_tachometer_errors() -> None:
         marks_from_tachometer(np.zeros(1000))
 
 
+def test_a_synchronous_average_built_by_hand_is_checked() -> None:
+    """Built directly, it bypassed the sideband functions' signal checks (a NaN sample gave a
+    NaN sideband index), and its fields could contradict each other."""
+    from gearfault.features.sidebands import sideband_index
+
+    order_5 = np.cos(2 * np.pi * 5 * np.arange(64) / 64) + 0.1 * np.cos(
+        2 * np.pi * 6 * np.arange(64) / 64
+    )
+    good = tsa.SynchronousAverage(order_5, 64, 10, 640.0)
+    assert sideband_index(good, teeth=5) == pytest.approx(0.05, abs=1e-12)  # (0 + 0.1) / 2
+    bad_average = good.average.copy()
+    bad_average[3] = np.nan
+    cases = [
+        (dict(average=bad_average), "SynchronousAverage.average has 1 non-finite sample(s) "
+                                    "(NaN), first at sample 3"),
+        (dict(samples_per_revolution=60), "SynchronousAverage.average holds 64 samples; "
+                                          "samples_per_revolution = 60"),
+        (dict(n_revolutions=0), "SynchronousAverage.n_revolutions = 0 is out of range"),
+        (dict(period=float("nan")), "SynchronousAverage.period must be finite"),
+    ]  # fmt: skip
+    fields = dict(average=good.average, samples_per_revolution=64, n_revolutions=10, period=640.0)
+    for change, message in cases:
+        with pytest.raises(ValueError, match=re.escape(message)):
+            tsa.SynchronousAverage(**{**fields, **change})  # type: ignore[arg-type]
+
+
 # --------------------------------------------------------------------------------------------
 # derived signals
 # --------------------------------------------------------------------------------------------

@@ -113,7 +113,14 @@ def split_sections(
         starts = np.concatenate(([0], change)).astype(np.int64)
         stops = np.concatenate((change, [n_rows])).astype(np.int64)
         ids = g[starts]
-        uniq, counts = np.unique(ids, return_counts=True)
+        try:
+            uniq, counts = np.unique(ids, return_counts=True)
+        except TypeError as exc:  # ids that cannot be ordered: e.g. ints and strs mixed
+            kinds = sorted({type(_plain(v)).__name__ for v in ids})
+            raise ValueError(
+                f"groups mixes section ids of types {', '.join(kinds)}; give ids of one type "
+                "(all int or all str)"
+            ) from exc
         if np.any(counts > 1):
             bad = _plain(uniq[counts > 1][0])
             raise ValueError(

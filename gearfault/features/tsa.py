@@ -31,7 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 from gearfault import assumptions as A
 from gearfault.features.checks import as_signal, check_mesh_below_nyquist, check_teeth
 from gearfault.features.speed import RevolutionMarks
-from gearfault.params import check_int
+from gearfault.params import check_int, check_range
 
 __all__ = [
     "SynchronousAverage",
@@ -70,6 +70,24 @@ class SynchronousAverage:
     samples_per_revolution: int
     n_revolutions: int
     period: float
+
+    def __post_init__(self) -> None:
+        owner = "SynchronousAverage"
+        n = check_int(owner, "samples_per_revolution", self.samples_per_revolution, 1)
+        average = as_signal(self.average, f"{owner}.average")
+        if average.size != n:
+            raise ValueError(
+                f"{owner}.average holds {average.size} samples; samples_per_revolution = {n}"
+            )
+        average.setflags(write=False)
+        object.__setattr__(self, "average", average)
+        object.__setattr__(self, "samples_per_revolution", n)
+        object.__setattr__(
+            self, "n_revolutions", check_int(owner, "n_revolutions", self.n_revolutions, 1)
+        )
+        object.__setattr__(
+            self, "period", check_range(owner, "period", self.period, 0.0, lo_open=True)
+        )
 
 
 def end_tolerance(n_samples: int) -> float:
