@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_dataset import TINY
 
 import gearfault.parallel as parallel
 from gearfault.cli import main
@@ -332,36 +333,6 @@ def test_a_manifest_with_a_field_of_the_wrong_type_is_refused(tmp_path, capsys):
     assert "field 'n_chunks' is missing or not of JSON type int" in _one_line_error(capsys, code)
 
 
-OTHER_SECTIONS = """
-name = "other-{tag}"
-seed = 5
-[design]
-method = "grid"
-chunk_runs = 2
-[design.operating]
-backlash = 1.0e-5
-error_amplitude = 3.0e-5
-mesh_damping_ratio = 0.05
-[design.crack]
-depth = [2.0e-3]
-[sensor]
-quantity = "displacement"
-samples_per_mesh_period = 16
-[record]
-spectrum_revolutions = 4
-series_revolutions = 2
-spectrum_window = "boxcar"
-[mesh]
-slices = 20
-positions_per_mesh_period = 32
-[integration]
-steps_per_mesh_period = 64
-transient_revolutions = 30
-record_revolutions = 6
-{extra}
-"""
-
-
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
@@ -382,7 +353,7 @@ def test_sections_of_another_pinion_or_coordinates_are_refused(tmp_path, capsys,
     from gearfault.simulator.dataset import generate_dataset
 
     recipe = tmp_path / "other.toml"
-    recipe.write_text(OTHER_SECTIONS.format(tag="x", extra=extra))
+    recipe.write_text(TINY + extra)  # the dataset tests' tiny recipe, with one table more
     data = tmp_path / "set"
     generate_dataset(recipe, data, backend="sequential", progress=False)
     for argv in (["evaluate", "--model", str(MODEL), "--data", str(data)],
