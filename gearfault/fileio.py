@@ -11,6 +11,7 @@ import contextlib
 import gzip
 import hashlib
 import os
+import shutil
 import tempfile
 import zipfile
 from collections.abc import Iterator
@@ -32,15 +33,24 @@ def atomic_path(destination: str | os.PathLike[str], suffix: str | None = None) 
     The temporary file keeps ``destination``'s suffix (or ``suffix``), so libraries that choose
     a format from the extension (``numpy.savez``, ``matplotlib``) behave.  On an exception the
     temporary file is removed and ``destination`` is untouched.
+
+    A destination that exists and is no regular file (``/dev/null``, a named pipe, a
+    terminal) is not renamed over: the finished temporary file, kept in the system's
+    temporary directory, is copied into it, so ``--out /dev/null`` discards the output and
+    leaves the device a device.
     """
     dest = Path(destination)
     if dest.is_dir():
         raise IsADirectoryError(f"cannot write {str(dest)!r}: it is a directory")
+    special = dest.exists() and not dest.is_file()
     sfx = dest.suffix if suffix is None else suffix
     try:
-        dest.parent.mkdir(parents=True, exist_ok=True)
+        if not special:
+            dest.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp_name = tempfile.mkstemp(
-            prefix=f".{dest.name}.", suffix=f".tmp{sfx}", dir=dest.parent
+            prefix=f".{dest.name}.",
+            suffix=f".tmp{sfx}",
+            dir=tempfile.gettempdir() if special else dest.parent,
         )
     except OSError as exc:  # name the file asked for, not the temporary one
         error = OSError(f"cannot write {str(dest)!r}: {exc.strerror or exc}")
@@ -53,8 +63,13 @@ def atomic_path(destination: str | os.PathLike[str], suffix: str | None = None) 
         with open(tmp, "rb+") as fh:
             fh.flush()
             os.fsync(fh.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual file mode
-        os.replace(tmp, dest)
+        if special:
+            with open(tmp, "rb") as finished, open(dest, "wb") as stream:
+                shutil.copyfileobj(finished, stream)
+            tmp.unlink()
+        else:
+            os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual file mode
+            os.replace(tmp, dest)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()

@@ -101,3 +101,24 @@ def test_atomic_write_leaves_old_file_on_failure(tmp_path):
     os.umask(mask)
     assert dest.stat().st_mode & 0o777 == 0o666 & ~mask  # not mkstemp's 0600
     assert sha256_file(dest) == "11507a0e2f5e69d5dfa40a62a1bd7b6ee57e6bcd85c67c9b8431b36fff21c437"
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="named pipes are POSIX")
+def test_a_device_or_pipe_destination_is_written_into_not_replaced(tmp_path):
+    """``--out /dev/null`` renamed the temporary file over the device (as root, /dev/null
+    became a regular file for the whole machine). A named pipe stands in for the device."""
+    import stat
+
+    from gearfault.cli.common import checked_output_file
+
+    pipe = tmp_path / "pipe.csv"
+    os.mkfifo(pipe)
+    reader = os.open(pipe, os.O_RDONLY | os.O_NONBLOCK)  # a reader, so a writer can open
+    try:
+        assert checked_output_file(str(pipe), "--out") == pipe
+        atomic_write_text(pipe, "a,b\n1,2\n")
+        assert stat.S_ISFIFO(os.stat(pipe).st_mode)
+        assert os.read(reader, 100) == b"a,b\n1,2\n"
+    finally:
+        os.close(reader)
+    assert os.listdir(tmp_path) == ["pipe.csv"]  # the temporary went to the system's temp dir

@@ -117,6 +117,10 @@ def checked_output_file(
         raise ValueError(f"{flag} {str(path)!r}: is a directory, not a file name")
     if suffixes is not None and out.suffix.lower() not in suffixes:
         raise ValueError(f"{flag} {str(path)!r}: must end in {', '.join(suffixes)}")
+    if out.exists() and not out.is_file():  # /dev/null, a pipe: written into, not replaced
+        if not os.access(out, os.W_OK):
+            raise ValueError(f"{flag} {str(path)!r}: cannot be written to")
+        return out
     checked_output_dir(str(out.parent), flag)
     existing = next(q for q in (out.absolute().parent, *out.absolute().parents) if q.exists())
     try:  # permission bits do not tell (root, read-only mounts, /proc): try it
