@@ -195,6 +195,26 @@ def test_splits_share_no_run_and_no_operating_point():
         make_splits(data, "random")
 
 
+def test_depth_split_with_several_cracks_per_operating_point_keeps_depths_apart():
+    """A group went to the side of its deepest crack with all its runs: with two cracks per
+    operating point (datasets/training.toml) training depths were tested as "unseen"."""
+    data = synthetic_data(8)
+    runs = data.runs.copy()
+    runs["group"] = runs["group"] // 2  # groups of two operating points: two cracks each
+    data = SectionData(data.X, data.y, data.groups, runs, Z, name="two cracks")
+    (depth,) = make_splits(data, "depth")
+    train_d = set(runs.loc[list(depth.train), "crack_depth"]) - {0.0}
+    test_d = set(runs.loc[list(depth.test), "crack_depth"]) - {0.0}
+    assert train_d == {1e-3, 3e-3} and test_d == {2e-3}
+    # groups 0-3 hold depths (1, 2), (3, 1), (2, 3), (1, 2) mm: groups 0 and 3 go to test
+    # without their 1 mm runs, group 2 to training without its 2 mm run
+    assert (
+        depth.name == "depth train 1, 3 mm → test 2 mm (3 runs at the other side's depths left out)"
+    )
+    assert sorted(set(runs.loc[list(depth.test), "group"])) == [0, 3]
+    assert not set(runs.loc[list(depth.train), "group"]) & {0, 3}
+
+
 def test_methods_run_on_the_same_splits_and_the_report_lists_them():
     from gearfault.diagnosis.estimators import DBSCANDiagnoser
 

@@ -16,7 +16,8 @@ always travels with its cracked runs (the dataset's ``group``):
 ``depth``
     Unseen crack depths: the distinct depths are sorted and alternately assigned to training
     and test (0.5, 2, 4 mm train / 1, 3 mm test for the reference set); a group goes with its
-    cracked run's depth.
+    deepest cracked run's depth, and its cracked runs at the other side's depths (a recipe
+    with several cracks per operating point) are left out of the split.
 ``noise:SNR,SNR,…``
     Grouped 2-fold, the test half with white measurement noise added to the section points at
     each SNR [dB] (σ per coordinate = that coordinate's RMS about the section's mean at the
@@ -266,17 +267,24 @@ def make_splits(data: SectionData, spec: str, seed: int = 0) -> list[Split]:
     if kind == "depth":
         cracked = runs[runs["crack_depth"] > 0]
         depth_of_group = cracked.groupby(_groups(data).loc[cracked.index])["crack_depth"].max()
-        depths = np.sort(np.unique(depth_of_group.to_numpy()))
+        depths = np.sort(np.unique(cracked["crack_depth"].to_numpy()))
         if depths.size < 2:
             raise ValueError("depth split needs at least two crack depths")
         train_d, test_d = depths[0::2], depths[1::2]
         tr = depth_of_group.index[np.isin(depth_of_group.to_numpy(), train_d)].to_numpy()
         te = depth_of_group.index[np.isin(depth_of_group.to_numpy(), test_d)].to_numpy()
+        # a group with several cracks goes by its deepest one; its cracked runs at the other
+        # side's depths are left out, so that no depth is on both sides
+        depth = runs["crack_depth"]
+        keep_train = [r for r in side(tr) if not np.isin(depth[r], test_d)]
+        keep_test = [r for r in side(te) if not np.isin(depth[r], train_d)]
+        dropped = len(side(tr)) + len(side(te)) - len(keep_train) - len(keep_test)
         name = (
             f"depth train {', '.join(f'{d * 1e3:g}' for d in train_d)} mm → test "
             f"{', '.join(f'{d * 1e3:g}' for d in test_d)} mm"
+            + (f" ({dropped} runs at the other side's depths left out)" if dropped else "")
         )
-        return [Split(name, side(tr), side(te))]
+        return [Split(name, tuple(keep_train), tuple(keep_test))]
     if kind == "noise":
         try:
             levels = tuple(float(v) for v in arg.split(",")) if arg else (40.0, 30.0, 20.0)
