@@ -14,6 +14,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 
@@ -298,6 +299,24 @@ def test_waterfall_critical_speed_equals_natural_frequency() -> None:
     freq = res.frequencies(i)
     assert freq[int(np.nanargmax(spec))] == pytest.approx(21 * res.speeds[i] / (2 * math.pi))
     assert res.mesh_amplitude[0, i] == pytest.approx(res.response_amplitude[0, i], rel=0.01)
+    # a grid that stops below the resonance has no critical speed: its last point was reported
+    below = dataclasses.replace(
+        res,
+        speeds=res.speeds[:5],
+        amplitudes=res.amplitudes[:, :5],
+        response_amplitude=res.response_amplitude[:, :5],
+        mesh_amplitude=res.mesh_amplitude[:, :5],
+        states=res.states[:, :5],
+    )
+    assert np.all(np.diff(below.response_amplitude[0]) > 0)  # 9400-9560 r/min: still rising
+    with pytest.raises(
+        ValueError,
+        match=r"^no peak inside the speed grid: the largest amplitude is at its highest speed, "
+        r"9560 r/min; widen the grid past it$",
+    ):
+        below.critical_speed(0)
+    assert not below.to_frame()["is_peak"].any()
+    assert res.to_frame()["is_peak"].sum() == 1
     assert res.natural_frequencies[2] == pytest.approx(f_n)
 
 
@@ -318,7 +337,7 @@ def test_waterfall_save_load_and_frame(tmp_path) -> None:
     np.testing.assert_array_equal(back.amplitudes, res.amplitudes)
     pd.testing.assert_frame_equal(back.to_frame(), res.to_frame())
     assert res.amplitudes.shape == (2, 2, 3 * 21 * 6 + 1)
-    assert back.to_frame().is_peak.sum() == 2
+    assert back.to_frame().is_peak.sum() == 0  # two speeds: every maximum is at an end
 
 
 def test_parameter_names_and_units() -> None:

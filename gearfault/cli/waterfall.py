@@ -116,8 +116,8 @@ def run(args: argparse.Namespace) -> int:
     for di, depth in enumerate(result.crack_depths):
         try:
             w, a = result.critical_speed(di)
-        except ValueError:
-            print(f"  q = {depth:g} m: no completed run")
+        except ValueError as exc:
+            print(f"  q = {depth:g} m: {exc}")
             continue
         print(
             f"  q = {depth:g} m: critical speed {w * per_rpm:.1f} r/min "

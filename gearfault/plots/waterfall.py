@@ -112,8 +112,11 @@ def plot_waterfall(
         amp = result.response_amplitude[di] * 1e6
         colour = _COLOURS[di % len(_COLOURS)]
         ax2.plot(speeds_rpm, amp, color=colour, label=_label(depth))
-        if np.any(np.isfinite(amp)):
+        try:
             w, a = result.critical_speed(di)
+        except ValueError:  # no completed run, or no peak inside the grid
+            pass
+        else:
             ax2.plot(
                 [w * _RPM],
                 [a * 1e6],

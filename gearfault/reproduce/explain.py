@@ -196,6 +196,12 @@ def explain_c4(numbers: Mapping[str, Any]) -> str:
 
 def explain_c5(numbers: Mapping[str, Any]) -> str:
     """Why the waterfall claim is not (fully) reproduced (C5)."""
+    if "speed_shift" not in numbers:  # claim_c5 found no critical speed inside the grid
+        return (
+            "The waterfall's speed grid holds no critical speed to compare: the largest "
+            "amplitude lies at an end of the grid, where the response may still be rising; "
+            "widen the speed range past it."
+        )
     ratio = float(numbers.get("amplitude_ratio", math.nan))
     shift = float(numbers.get("speed_shift", math.nan))
     modes = numbers.get("mode_shifts", [])

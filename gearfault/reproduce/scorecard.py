@@ -800,9 +800,13 @@ def claim_c5(
         The cracked depth compared with the healthy one.
     """
     c = CLAIMS["C5"]
-    w_h, a_h = result.critical_speed(0)
-    w_c, a_c = result.critical_speed(depth_index)
     depth = result.crack_depths[depth_index]
+    try:
+        w_h, a_h = result.critical_speed(0)
+        w_c, a_c = result.critical_speed(depth_index)
+    except ValueError as exc:  # the grid holds no critical speed to compare
+        why = f"cannot be judged on this speed grid: {exc}"
+        return _result(c, why, {"crack_depth_m": depth, "checks": {}}, "not reproduced", why)
     rpm = 60.0 / (2.0 * math.pi)
     shifts = [(fc - fh) / fh for fh, fc in zip(healthy_modes_hz, cracked_modes_hz, strict=True)]
     checks = {

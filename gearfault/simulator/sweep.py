@@ -1036,11 +1036,16 @@ class WaterfallResult:
 
         With ``refine`` the peak is located by a parabola through the grid maximum and its two
         neighbours (the amplitude is the parabola's vertex value); else the grid maximum.
+
+        Raises
+        ------
+        ValueError
+            No completed run at this depth, or no peak inside the grid: the largest amplitude
+            is at the first or last completed speed, where the response may still be rising
+            (the message gives that speed; widen the grid past it).
         """
+        i = self._peak_index(depth_index)
         amp = self.response_amplitude[depth_index]
-        if not np.any(np.isfinite(amp)):
-            raise ValueError("no completed run at this crack depth")
-        i = int(np.nanargmax(amp))
         w, a = float(self.speeds[i]), float(amp[i])
         if refine and 0 < i < amp.size - 1 and np.all(np.isfinite(amp[i - 1 : i + 2])):
             x = self.speeds[i - 1 : i + 2]
@@ -1052,17 +1057,35 @@ class WaterfallResult:
                     a = float(np.polyval(coef, dx))
         return w, a
 
+    def _peak_index(self, depth_index: int) -> int:
+        """Grid index of the largest amplitude at ``depth_index``; ``ValueError`` when there is
+        no completed run or the largest is at an end of the completed speeds."""
+        amp = self.response_amplitude[depth_index]
+        done = np.flatnonzero(np.isfinite(amp))
+        if done.size == 0:
+            raise ValueError("no completed run at this crack depth")
+        i = int(np.nanargmax(amp))
+        if i in (done[0], done[-1]):
+            end = "lowest" if i == done[0] else "highest"
+            rpm = float(self.speeds[i]) * 60.0 / (2.0 * math.pi)
+            raise ValueError(
+                f"no peak inside the speed grid: the largest amplitude is at its {end} speed, "
+                f"{rpm:.6g} r/min; widen the grid past it"
+            )
+        return i
+
     def to_frame(self) -> pd.DataFrame:
-        """Tidy table, one row per (crack depth, speed): amplitudes, state, critical flags."""
+        """Tidy table, one row per (crack depth, speed): amplitudes, state, critical flags
+        (``is_peak`` marks the critical speed's grid point; none when the largest amplitude is
+        at an end of the grid, see :meth:`critical_speed`)."""
         import pandas as pd
 
         rows = []
         for di, depth in enumerate(self.crack_depths):
-            peak = (
-                int(np.nanargmax(self.response_amplitude[di]))
-                if np.any(np.isfinite(self.response_amplitude[di]))
-                else -1
-            )
+            try:
+                peak = self._peak_index(di)
+            except ValueError:
+                peak = -1
             for si, speed in enumerate(self.speeds):
                 rows.append(
                     {
