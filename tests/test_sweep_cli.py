@@ -44,7 +44,8 @@ def test_sweep_command_converts_rpm_and_writes_files(tmp_path, capsys):
     assert text.splitlines()[0].startswith("parameter,crack_depth,branch")
     assert png.read_bytes()[:8] == PNG_MAGIC and png.with_suffix(".svg").exists()
     printed = capsys.readouterr().out
-    assert "6 runs of speed [r/min]" in printed and "q = 0.003 m" in printed
+    assert "(SI, speed in rad/s): 6 runs of speed 9000…10000 r/min" in printed  # as typed
+    assert "q = 0.003 m" in printed
 
 
 def test_sweep_command_takes_degrees_for_angles(tmp_path):

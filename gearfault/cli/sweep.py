@@ -265,9 +265,12 @@ def run(args: argparse.Namespace) -> int:
     typed = _USER_UNITS.get(name)  # the summary speaks the unit the values were typed in
     unit = typed.unit if typed else (parameter_unit(name) or "-")
     shown = typed.from_si if typed else (lambda v: v)
+    si_unit = parameter_unit(name) or "-"
+    grid = np.asarray(result.values, dtype=np.float64)
     print(
-        f"wrote {out / 'sweep.npz'} and {out / 'runs.csv'} (SI): {len(frame)} runs of {name} "
-        f"[{unit}] in {elapsed:.1f} s, {len(result.failures)} failed"
+        f"wrote {out / 'sweep.npz'} and {out / 'runs.csv'} (SI, {name} in {si_unit}): "
+        f"{len(frame)} runs of {name} {shown(float(grid.min())):g}…{shown(float(grid.max())):g} "
+        f"{unit} in {elapsed:.1f} s, {len(result.failures)} failed"
     )
     for depth in result.crack_depths:
         sub = (
