@@ -381,3 +381,23 @@ def test_a_response_of_another_pinion_is_refused(tmp_path, capsys):
         f"gearfault: error: response {response}: 23 strobes per pinion revolution (its "
         "pinion's tooth count for mesh sections); model reference-dbscan.json was trained on 21"
     )
+
+
+def test_the_training_data_is_not_scored_as_held_out(tmp_path, capsys):
+    """Scored on its own training set, a model's F1 0.918 was printed (and stored in its
+    card by ``train --heldout``) as a held-out score."""
+    reference = str(ROOT / "datasets" / "reference")
+    code = main(["train", "--data", reference, "--method", "dbscan", "--out",
+                 str(tmp_path / "m"), "--heldout", reference])  # fmt: skip
+    message = _one_line_error(capsys, code)
+    assert message.endswith(
+        f"--heldout {reference}: made by the recipe of --data {reference} (recipe SHA-256 "
+        "181e94fb8506…), so it holds the training runs; a held-out set shares no run with "
+        "training"
+    )
+    assert not list(tmp_path.iterdir())
+    assert main(["evaluate", "--model", str(MODEL), "--data", reference]) == 0
+    printed = capsys.readouterr().out
+    assert "these are in-sample scores, not held-out ones" in printed
+    assert "#### in-sample reference (training recipe) — clean" in printed
+    assert "held-out reference" not in printed

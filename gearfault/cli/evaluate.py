@@ -89,11 +89,15 @@ def run(args: argparse.Namespace) -> int:
     if args.split == "heldout":
         fitted = EstimatorMethod(lambda: model.estimator)
         fitted.estimator = model.estimator
-        results = {
-            f"held-out {data.name}": {
-                "clean": {name: score_predictions(data, fitted.predict(data))}
-            }
-        }
+        trained_on = model.card.get("training_data") or {}
+        own = bool(data.fingerprint) and data.fingerprint == trained_on.get("dataset_recipe_sha256")
+        if own:  # the same recipe makes the same runs: this is no held-out score
+            print(
+                f"note: {args.data} comes from the recipe the model was trained on (recipe "
+                f"SHA-256 {data.fingerprint[:12]}…): these are in-sample scores, not held-out ones"
+            )
+        title = f"in-sample {data.name} (training recipe)" if own else f"held-out {data.name}"
+        results = {title: {"clean": {name: score_predictions(data, fitted.predict(data))}}}
         if args.baselines:
             if not args.train_data:
                 raise ValueError("--baselines with --split heldout needs --train-data DIR")
@@ -103,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
             )
             extra = evaluate_methods(baselines, train, [], test_data=data)
             for key, by_snr in extra.items():
-                results[f"held-out {data.name}"]["clean"].update(by_snr["clean"])
+                results[title]["clean"].update(by_snr["clean"])
                 del key
     else:
         methods: dict[str, object] = {

@@ -185,6 +185,12 @@ def run(args: argparse.Namespace) -> int:
                 f"--heldout {held}",
                 trained=f"--data {args.data} has",
             )
+            if test.fingerprint and test.fingerprint == data.fingerprint:
+                raise ValueError(
+                    f"--heldout {held}: made by the recipe of --data {args.data} (recipe SHA-256 "
+                    f"{data.fingerprint[:12]}…), so it holds the training runs; a held-out set "
+                    "shares no run with training"
+                )
             heldout_sets.append(test)
         est = _estimator(args, strobes_per_revolution=data.strobes_per_revolution)
         labels = None if args.healthy_only else data.y

@@ -963,7 +963,8 @@ def evaluation_section(root: Path) -> Section:
     if found:
         b.parts.insert(
             0,
-            "<p>Scores on data the classifiers did not see in training (no shared run). "
+            "<p>Scores on data the classifiers did not see in training (no shared run), "
+            "except where a heading says in-sample (a set made by the training recipe). "
             "Points: periodic / fault / chaotic; sections: healthy / faulty / chaotic; "
             "ARI: adjusted Rand index against the physical labels; false alarms: healthy "
             "regular runs called faulty; baselines (k-means, a sideband threshold, gradient "
