@@ -401,3 +401,13 @@ def test_the_training_data_is_not_scored_as_held_out(tmp_path, capsys):
     assert "these are in-sample scores, not held-out ones" in printed
     assert "#### in-sample reference (training recipe) — clean" in printed
     assert "held-out reference" not in printed
+
+
+def test_training_on_revolution_sections_is_refused_with_the_reason(tmp_path, capsys):
+    """Trained on revolution sections, a model scored point macro F1 0.324 on
+    heldout_operating (chaos 13/54, 25/102 false alarms) and exited 0."""
+    code = main(["train", "--data", str(ROOT / "datasets" / "reference"), "--method", "dbscan",
+                 "--section", "revolution", "--out", str(tmp_path / "m")])  # fmt: skip
+    message = _one_line_error(capsys, code)
+    assert "--section revolution: a revolution section cannot show a crack" in message
+    assert "training balanced accuracy 0.545" in message and message.endswith("mesh sections")

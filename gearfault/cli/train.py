@@ -34,7 +34,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--out", required=True, metavar="MODEL", help="model name: writes MODEL.json + MODEL.npz"
     )
     parser.add_argument(
-        "--section", choices=("mesh", "revolution"), default="mesh", help="section kind (--data)"
+        "--section",
+        choices=("mesh", "revolution"),
+        default="mesh",
+        help="section kind (--data); only mesh sections can be diagnosed (revolution is refused, "
+        "with the reason)",
     )
     parser.add_argument(
         "--healthy-only",
@@ -136,6 +140,14 @@ def run(args: argparse.Namespace) -> int:
                     f"{flag} applies to --data (Poincaré sections); a recordings model is "
                     "trained on healthy windows; judge recordings with `gearfault diagnose`"
                 )
+    if args.data is not None and args.section == "revolution":
+        raise ValueError(
+            "--section revolution: a revolution section cannot show a crack (a steady cracked "
+            "run is one fixed point there), and one strobe per revolution (20 per run in the "
+            "committed sets) is too few for the chaos rule (training balanced accuracy 0.545 on "
+            "datasets/reference; 25 of 102 healthy heldout_operating runs called faulty); train "
+            "on mesh sections"
+        )
     for held in args.heldout:
         if not Path(held).is_dir():
             raise ValueError(f"--heldout {held!r}: no such dataset directory")
