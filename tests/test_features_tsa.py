@@ -315,6 +315,36 @@ def test_real_recording_period_is_2151_samples() -> None:
     assert est.period == pytest.approx(2151.0, abs=3.0)
 
 
+@pytest.mark.skipif(not (DATA / "h30hz20.csv.gz").exists(), reason="real recordings not present")
+@pytest.mark.parametrize("name", ["h30hz20", "b30hz0"])
+def test_a_recording_resampled_to_another_rate_keeps_its_revolution(name: str) -> None:
+    """Resampled to 4/5 of its rate, the period is 4/5 as long. Read at integer lags, the
+    autocorrelation's peak at the period (1721.35 samples) lost to 3 or 2 periods, which fall
+    nearer whole samples, and the recording was judged in windows of 3 revolutions."""
+    from scipy.signal import resample_poly
+
+    from gearfault.features.signals import read_recording
+
+    x = read_recording(DATA / f"{name}.csv.gz", ["a1"]).channel("a1")
+    original = estimate_period(x, min_period=320).period
+    resampled = estimate_period(resample_poly(x, 4, 5), min_period=320).period
+    assert resampled == pytest.approx(0.8 * original, rel=2e-4)
+
+
+def test_autocorrelation_peaks_are_read_between_samples() -> None:
+    """A period of 10.37 samples: the band-limited autocorrelation is 1 at its multiples; the
+    three integer lags around 10 periods read 0.982."""
+    period = 10.37
+    t = np.arange(20_000)
+    x = np.cos(2 * np.pi * t / period) + 0.5 * np.cos(2 * np.pi * 3 * t / period)
+    fine = speed._fine_autocorrelation(x, 200)
+    np.testing.assert_allclose(speed._fine_heights(fine, [10 * period, 5 * period], 1.0), 1.0,
+                               atol=2e-5)  # fmt: skip
+    r = speed.autocorrelation(x)
+    assert speed._parabolic_peak(r, 104)[1] < 0.99  # what the integer lags give
+    np.testing.assert_allclose(fine[:: speed.ACF_UPSAMPLING][:201], r[:201], rtol=0, atol=1e-12)
+
+
 def test_whole_revolutions_with_float_period_stay_inside_the_signal():
     # 3000 revolutions of a period that is 336 samples up to float rounding: the last mark
     # must not land past the end (it used to, by 3e-7 samples, and TSA refused it)

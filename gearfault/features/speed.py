@@ -351,6 +351,54 @@ def _parabolic_peak(r: NDArray[np.float64], i: int) -> tuple[float, float]:
     return i + d, float(b - 0.25 * (a - c) * d)
 
 
+ACF_UPSAMPLING = 8
+"""Lags per sample at which peak heights of the autocorrelation are read (band-limited
+interpolation by a zero-padded inverse FFT of the power spectrum)."""
+
+
+def _fine_autocorrelation(arr: NDArray[np.float64], max_lag: int) -> NDArray[np.float64]:
+    """:func:`autocorrelation` at lags ``j / ACF_UPSAMPLING`` for ``j = 0 … U·max_lag + U``.
+
+    A peak of the autocorrelation is as sharp as the signal's fastest components: with a
+    mesh line of ~10 samples per period, the three integer lags around a revolution lag that
+    is no whole number of samples can miss its top by 20 % (measured on a SpectraQuest
+    recording resampled to 0.8 of its rate: 0.391 read from the integer lags for 0.474), and a
+    multiple that happens to fall on a whole sample then wins.  The autocorrelation of a
+    sampled band-limited signal is itself band-limited, so zero-padding its spectrum reads it
+    exactly between samples.
+    """
+    u = ACF_UPSAMPLING
+    arr2 = arr.reshape(arr.shape[0], -1)
+    n = arr2.shape[0]
+    nfft = 1 << math.ceil(math.log2(2 * n))
+    keep = min(u * (max_lag + 1) + 1, u * n)
+    lags = np.arange(keep) / u
+    total = np.zeros(keep)
+    for channel in arr2.T:  # one channel at a time: the upsampled transform is u × nfft long
+        centred = channel - channel.mean()
+        power = np.abs(np.fft.rfft(centred, nfft)) ** 2
+        power[-1] *= 0.5  # the Nyquist bin is shared by ± nfft/2 once it is an inner bin
+        acf = np.fft.irfft(power, u * nfft)[:keep] / (n - lags)
+        total += acf / acf[0]
+    return np.asarray(total / arr2.shape[1], dtype=np.float64)
+
+
+def _fine_heights(fine: NDArray[np.float64], lags: ArrayLike, half: float) -> NDArray[np.float64]:
+    """Highest band-limited autocorrelation within ``half`` samples of each of ``lags``
+    (parabolic between the fine lags; the window's edge value when it holds no peak)."""
+    u = ACF_UPSAMPLING
+    centre = np.rint(np.asarray(lags, dtype=np.float64) * u).astype(np.int64)
+    width = max(1, math.ceil(half * u))
+    idx = np.clip(centre[:, None] + np.arange(-width, width + 1), 1, fine.size - 2)
+    best = idx[np.arange(idx.shape[0]), np.argmax(fine[idx], axis=1)]
+    a, b, c = fine[best - 1], fine[best], fine[best + 1]
+    den = a - 2 * b + c
+    top = (den < 0) & (b >= a) & (b >= c)
+    safe = np.where(top, den, -1.0)
+    heights: NDArray[np.float64] = np.where(top, b - 0.125 * (a - c) ** 2 / safe, b)
+    return heights
+
+
 def estimate_period(
     x: ArrayLike,
     *,
@@ -426,12 +474,11 @@ def estimate_period(
             f"no repetition found: the autocorrelation peaks at {best:.3g} (< 0.05) for lags in "
             f"[{lo:g}, {hi:g}] samples; give the speed or a tachometer channel"
         )
-    # peak heights between integer lags (parabola through 3 samples): a period that is not a
-    # whole number of samples would otherwise lose to a neighbour that happens to be
-    r_lo, r_mid, r_hi = r[lags - 1], r[lags], r[lags + 1]
-    den = r_lo - 2 * r_mid + r_hi
-    safe = np.where(den < 0, den, -1.0)
-    height = np.where(den < 0, r_mid - 0.125 * (r_lo - r_hi) ** 2 / safe, r_mid)
+    # peak heights between integer lags, read from the band-limited autocorrelation: a period
+    # that is not a whole number of samples would otherwise lose to a multiple that happens to
+    # be (see _fine_autocorrelation)
+    fine = _fine_autocorrelation(arr, ihi + 1)
+    height = _fine_heights(fine, lags, 1.0)
     # select on the biased correlation r·(1 − τ/n): a multiple k·P is no better than P
     # there, while the noise of the unbiased estimate at long lags cannot promote it
     biased = height * (1.0 - lags / n)
@@ -442,7 +489,8 @@ def estimate_period(
     # factor 1.5 of the choice (which excludes its multiples and submultiples)
     sel = np.flatnonzero((lags >= lags[first] / 1.5) & (lags <= 1.5 * lags[first]))
     coarse = int(lags[sel[np.argmax(height[sel])]])
-    period, corr = _parabolic_peak(r, coarse)
+    period, sampled = _parabolic_peak(r, coarse)  # (the multiples below fade against it)
+    corr = float(height[sel].max())
     # least squares of l_k = k·P through the origin: P = Σ k l_k / Σ k², kept as running sums
     # (a short period fits thousands of multiples)
     sum_kl, sum_kk = period, 1.0
@@ -455,7 +503,7 @@ def estimate_period(
         if a < 1 or b >= r.size - 1:
             break
         i = a + int(np.argmax(r[a : b + 1]))
-        if r[i] < 0.5 * corr or i in (a, b):  # faded, or no peak near k·P (the window's edge)
+        if r[i] < 0.5 * sampled or i in (a, b):  # faded, or no peak near k·P (the window's edge)
             break
         pos, _ = _parabolic_peak(r, i)
         sum_kl += k * pos
@@ -471,17 +519,6 @@ MESH_MULTIPLE_TOLERANCE = 0.1
 """How close [mesh periods] the best lag must be to a whole number of mesh periods for
 :func:`revolution_period` to take it for one of the mesh-periodic lags rather than a
 revolution."""
-
-
-def _height_near(r: NDArray[np.float64], lag: float, half: int) -> float:
-    """Highest parabolically interpolated autocorrelation within ``half`` samples of ``lag``."""
-    a, b = max(1, round(lag) - half), min(r.size - 2, round(lag) + half)
-    if a > b:
-        return float("nan")
-    i = a + int(np.argmax(r[a : b + 1]))
-    if r[i] < r[i - 1] or r[i] < r[i + 1]:  # the window's edge, not a peak: no extrapolation
-        return float(r[i])
-    return _parabolic_peak(r, i)[1]
 
 
 def revolution_period(
@@ -565,10 +602,10 @@ def revolution_period(
         or abs(multiple - round(multiple)) > MESH_MULTIPLE_TOLERANCE
     ):  # out of range, already the revolution, or a best lag that is no whole mesh multiple
         return est
-    r = autocorrelation(arr, max_lag=math.ceil(max(period, est.period)) + 2)
+    fine = _fine_autocorrelation(arr, math.ceil(max(period, est.period)) + 2)
     half = max(1, math.ceil(0.25 * mesh.period))
-    corr = _height_near(r, period, half)
-    if not corr >= (1.0 - tolerance) * _height_near(r, est.period, half):
+    corr, best = _fine_heights(fine, [period, est.period], half)
+    if not corr >= (1.0 - tolerance) * best:
         return est
     return PeriodEstimate(
         float(period), float(corr), mesh.multiples_used, round(period), mesh.period
