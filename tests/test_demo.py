@@ -322,3 +322,13 @@ def test_demo_refuses_a_directory_of_other_settings(tmp_path: Path) -> None:
     with pytest.raises(DemoError, match=r"other settings .*quick.*choose another --out"):
         run_demo(tmp_path, settings=DemoSettings.for_mode(False), log=lambda _line: None)
     assert [p.name for p in tmp_path.iterdir()] == ["run.json"]  # nothing written
+
+
+def test_demo_refuses_a_folder_of_other_files(tmp_path: Path) -> None:
+    """``--out`` at a folder of the user's own files wrote 20-odd results among them."""
+    from gearfault.report.demo import DemoError, run_demo
+
+    (tmp_path / "notes.txt").write_text("mine", encoding="utf-8")
+    with pytest.raises(DemoError, match=r"is not empty and holds no earlier demo \(no run.json\)"):
+        run_demo(tmp_path, settings=DemoSettings.for_mode(True), log=lambda _line: None)
+    assert [p.name for p in tmp_path.iterdir()] == ["notes.txt"]  # nothing written

@@ -433,7 +433,8 @@ def run_demo(
     ----------
     out : path
         Results directory (created; existing results of the same names are replaced, a
-        finished dataset of the same recipe is kept).
+        finished dataset of the same recipe is kept).  A directory that is not empty must hold
+        an earlier demo of the same settings (its ``run.json``, written first).
     quick : bool
         Reduced sizes (:meth:`DemoSettings.for_mode`), for tests.
     workers : int
@@ -467,7 +468,17 @@ def run_demo(
                 f"{root} holds the results of a demo with other settings ({', '.join(changed)}); "
                 "choose another --out or remove that directory"
             )
+    if root.is_dir() and not previous.is_file() and any(root.iterdir()):
+        raise DemoError(
+            f"{root} is not empty and holds no earlier demo (no run.json): the demo would mix "
+            "its files with others; choose a new or empty --out"
+        )
     root.mkdir(parents=True, exist_ok=True)
+    if not previous.is_file():  # marks the directory as a demo's from the start (a rerun of an
+        # interrupted demo with the same settings carries on in it; run.json is completed last)
+        atomic_write_text(
+            previous, json.dumps({"settings": dataclasses.asdict(s), "stages": []}, indent=1)
+        )
     r = _Runner(root, s, log)
     started = time.perf_counter()
     execution = ["--workers", str(s.workers)] + ([] if progress else ["--no-progress"])
