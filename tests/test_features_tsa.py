@@ -345,6 +345,23 @@ def test_autocorrelation_peaks_are_read_between_samples() -> None:
     np.testing.assert_allclose(fine[:: speed.ACF_UPSAMPLING][:201], r[:201], rtol=0, atol=1e-12)
 
 
+def test_an_estimated_period_just_under_a_whole_number_keeps_that_grid():
+    """335.99971 samples was the period estimated on a noise-free simulated signal of 336:
+    floor() put its revolution on 335 points, and FM0 and the crest factor moved 1.1 %."""
+    from gearfault.features import marks_from_period, time_synchronous_average
+
+    n = 336 * 40
+    wave = np.sin(np.arange(n) * 2 * np.pi / 336) + 0.3 * np.sin(
+        np.arange(n) * 2 * np.pi * 21 / 336
+    )
+    avg = time_synchronous_average(wave, marks_from_period(n, 335.99971))
+    assert avg.samples_per_revolution == 336
+    np.testing.assert_allclose(avg.average, wave[:336], atol=2e-3)
+    assert (
+        time_synchronous_average(wave, marks_from_period(n, 335.99)).samples_per_revolution == 335
+    )
+
+
 def test_whole_revolutions_with_float_period_stay_inside_the_signal():
     # 3000 revolutions of a period that is 336 samples up to float rounding: the last mark
     # must not land past the end (it used to, by 3e-7 samples, and TSA refused it)

@@ -48,6 +48,10 @@ __all__ = [
 
 DEFAULT_SHAFT_HARMONICS: int = A.FEATURE_SHAFT_HARMONICS.value
 
+PERIOD_SNAP = 1e-3
+"""A mean period this close [samples] below a whole number of samples is that number when the
+angular grid of one revolution is chosen: the periods a signal gives are that exact."""
+
 
 @dataclass(frozen=True)
 class SynchronousAverage:
@@ -111,8 +115,9 @@ def angular_resample(
     marks : RevolutionMarks
         Sample positions of the revolution (or sub-revolution) pulses.
     samples_per_revolution : int, optional
-        Angular samples per revolution; default ``floor`` of the mean period (to 1e-6 of a
-        sample), so the angular sampling rate never exceeds the original one.
+        Angular samples per revolution; default ``floor`` of the mean period to within
+        :data:`PERIOD_SNAP` samples, so the angular sampling rate does not exceed the original
+        one (by more than ``PERIOD_SNAP`` / period: 3e-6 at 336 samples).
 
     Returns
     -------
@@ -129,8 +134,10 @@ def angular_resample(
     if n_rev < 1:
         raise ValueError("the revolution marks hold no whole revolution")
     ns = (
-        # a rate read from a time column is off by ~1e-12: 671.9999999978 samples is 672
-        max(4, math.floor(marks.mean_period + 1e-6))
+        # a period estimated from the signal is 336 samples to ~1e-4 (335.99971 was read from
+        # a noise-free simulated signal): resampled onto 335 points instead, its FM0 moved 1.1 %
+        # and small sidebands 10-25 %
+        max(4, math.floor(marks.mean_period + PERIOD_SNAP))
         if samples_per_revolution is None
         else check_int("", "samples_per_revolution", samples_per_revolution, 4, 1 << 24)
     )
