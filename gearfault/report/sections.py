@@ -325,7 +325,8 @@ def provenance_section(root: Path) -> Section:
                 )
                 total = data.get("total_seconds")
                 if _finite(total):
-                    summary += f"; demo wall time {float(total):.1f} s"
+                    # run.json is written before the report stage, which it cannot time
+                    summary += f"; demo wall time {float(total):.1f} s before this report"
                 commands = [
                     c for s in stages if isinstance(s, Mapping) for c in s.get("commands", [])
                 ]
@@ -574,7 +575,7 @@ def response_section(root: Path) -> Section:
                 "er₁ [µm]": float(op.get("error_amplitude", float("nan"))) * 1e6,
                 "ζ_m": float(op.get("mesh_damping_ratio", float("nan"))),
                 "crack q [mm]": depth * 1e3,
-                "y₁ rms [µm]": float(np.sqrt(np.mean((y1 - y1.mean()) ** 2))) * 1e6
+                "y₁ AC rms [µm]": float(np.sqrt(np.mean((y1 - y1.mean()) ** 2))) * 1e6
                 if y1.size
                 else float("nan"),
                 "contact loss [%]": 100.0 * resp.contact_loss_fraction(),
