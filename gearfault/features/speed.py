@@ -399,6 +399,33 @@ def _fine_heights(fine: NDArray[np.float64], lags: ArrayLike, half: float) -> ND
     return heights
 
 
+class _Correlations:
+    """The autocorrelations of one signal, each transform done once: at whole lags, and
+    band-limited between them (:func:`revolution_period` estimates two periods and compares
+    two peaks on the same signal)."""
+
+    def __init__(self, arr: NDArray[np.float64]) -> None:
+        self.arr = arr
+        self._whole: NDArray[np.float64] | None = None
+        self._fine: NDArray[np.float64] | None = None
+        self._fine_lag = -1
+
+    @property
+    def whole(self) -> NDArray[np.float64]:
+        """:func:`autocorrelation` at every lag."""
+        if self._whole is None:
+            self._whole = autocorrelation(self.arr)
+        return self._whole
+
+    def fine(self, max_lag: int) -> NDArray[np.float64]:
+        """:func:`_fine_autocorrelation` up to ``max_lag`` (a slice of the longest one asked)."""
+        if max_lag > self._fine_lag:
+            self._fine, self._fine_lag = _fine_autocorrelation(self.arr, max_lag), max_lag
+        assert self._fine is not None
+        keep = min(ACF_UPSAMPLING * (max_lag + 1) + 1, ACF_UPSAMPLING * self.arr.shape[0])
+        return self._fine[:keep]
+
+
 def estimate_period(
     x: ArrayLike,
     *,
@@ -439,7 +466,25 @@ def estimate_period(
         Bad ranges, a record too short, or no lag with correlation above 0.05 (nothing repeats).
     """
     arr = as_signal(x, "signal", allow_2d=True)
-    n = arr.shape[0]
+    return _estimate_period(
+        _Correlations(arr),
+        min_period=min_period,
+        max_period=max_period,
+        tolerance=tolerance,
+        min_revolutions=min_revolutions,
+    )
+
+
+def _estimate_period(
+    correlations: _Correlations,
+    *,
+    min_period: float | None,
+    max_period: float | None,
+    tolerance: float,
+    min_revolutions: int,
+) -> PeriodEstimate:
+    """:func:`estimate_period` on the autocorrelations of a checked signal."""
+    n = correlations.arr.shape[0]
     tol = check_range("", "tolerance", tolerance, 0.0, 1.0, lo_open=True, hi_open=True)
     mrev = check_int("", "min_revolutions", min_revolutions, 1)
     lo = (
@@ -463,7 +508,7 @@ def estimate_period(
             f"signal of {n} samples is too short to search periods in [{lo:g}, {hi:g}] samples "
             f"with {mrev} revolutions"
         )
-    r = autocorrelation(arr)
+    r = correlations.whole
     ilo, ihi = math.ceil(lo), math.floor(hi)
     seg = r[ilo - 1 : ihi + 2]
     is_peak = (seg[1:-1] > seg[:-2]) & (seg[1:-1] >= seg[2:])
@@ -477,8 +522,7 @@ def estimate_period(
     # peak heights between integer lags, read from the band-limited autocorrelation: a period
     # that is not a whole number of samples would otherwise lose to a multiple that happens to
     # be (see _fine_autocorrelation)
-    fine = _fine_autocorrelation(arr, ihi + 1)
-    height = _fine_heights(fine, lags, 1.0)
+    height = _fine_heights(correlations.fine(ihi + 1), lags, 1.0)
     # select on the biased correlation r·(1 − τ/n): a multiple k·P is no better than P
     # there, while the noise of the unbiased estimate at long lags cannot promote it
     biased = height * (1.0 - lags / n)
@@ -571,8 +615,9 @@ def revolution_period(
         As :func:`estimate_period`.
     """
     z = check_teeth(teeth)
-    est = estimate_period(
-        x,
+    correlations = _Correlations(as_signal(x, "signal", allow_2d=True))
+    est = _estimate_period(
+        correlations,
         min_period=min_period,
         max_period=max_period,
         tolerance=tolerance,
@@ -580,13 +625,12 @@ def revolution_period(
     )
     if z < 2:
         return est
-    arr = as_signal(x, "signal", allow_2d=True)
-    n = arr.shape[0]
+    n = correlations.arr.shape[0]
     lo = 4.0 if min_period is None else float(min_period)
     hi = n / min_revolutions if max_period is None else float(max_period)
     try:
-        mesh = estimate_period(
-            arr,
+        mesh = _estimate_period(
+            correlations,
             min_period=max(2.0, lo / z),
             max_period=hi / z,
             tolerance=tolerance,
@@ -602,7 +646,7 @@ def revolution_period(
         or abs(multiple - round(multiple)) > MESH_MULTIPLE_TOLERANCE
     ):  # out of range, already the revolution, or a best lag that is no whole mesh multiple
         return est
-    fine = _fine_autocorrelation(arr, math.ceil(max(period, est.period)) + 2)
+    fine = correlations.fine(math.ceil(max(period, est.period)) + 2)
     half = max(1, math.ceil(0.25 * mesh.period))
     corr, best = _fine_heights(fine, [period, est.period], half)
     if not corr >= (1.0 - tolerance) * best:
