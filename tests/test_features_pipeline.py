@@ -187,3 +187,36 @@ def test_an_npz_sampling_rate_that_is_none_is_refused(tmp_path, fs):
     np.savez(path, a=_tone(4000), fs=np.array(fs))
     with pytest.raises(ValueError, match=r"r\.npz: fs = .* is not a sampling rate"):
         read_recording(path)
+
+
+def test_a_period_estimated_just_above_a_whole_number_fits_its_record(tmp_path: Path) -> None:
+    """A noise-free record of exactly 12 revolutions of 336 samples holds one 12-rev window.
+
+    The simulated healthy pair at 4000 r/min, 64 steps per mesh period kept every 4th: 336
+    samples per revolution exactly.  Its period is estimated 336.00004 samples; 12 of those end
+    5e-4 samples past the record, which was refused as "fewer than one window".
+    """
+    from gearfault.features.speed import revolution_period
+    from gearfault.params import IntegrationOptions, Operating, paper_pair, rpm_to_rad_per_s
+    from gearfault.simulator.dynamics.simulate import simulate
+    from gearfault.simulator.mesh.stiffness import mesh_stiffness
+
+    pair = paper_pair()
+    op = Operating(speed=rpm_to_rad_per_s(4000), backlash=1e-5, mesh_damping_ratio=0.05)
+    opts = IntegrationOptions(
+        steps_per_mesh_period=64, transient_revolutions=60, record_revolutions=12, keep_every=4
+    )
+    y1 = simulate(pair, op, mesh_stiffness(pair, None), opts).state[:, 0]
+    assert y1.size == 12 * 336
+    estimated = revolution_period(y1, 21).period
+    assert 336.0 < estimated < 336.0 + 1e-3  # the case this test is about
+    path = tmp_path / "twin.npy"
+    np.save(path, y1)
+    src = RevolutionSource("estimate")
+    for rows in (
+        window_features(y1[:, None], src, teeth=21, window_revolutions=12),
+        list(file_window_features(path, src, teeth=21, window_revolutions=12)),
+    ):
+        assert len(rows) == 1
+        assert rows[0]["period_samples"] == 336.0
+        assert rows[0]["stop_sample"] == 4032.0

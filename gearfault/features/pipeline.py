@@ -60,7 +60,7 @@ from gearfault.features.speed import (
     RevolutionMarks,
     revolution_period,
 )
-from gearfault.features.tsa import end_tolerance, time_synchronous_average
+from gearfault.features.tsa import end_tolerance, snap_period, time_synchronous_average
 from gearfault.params import check_choice, check_int, check_range
 
 __all__ = [
@@ -378,12 +378,14 @@ def _marks_for(
 
 
 def _estimated_period(source: RevolutionSource, head: NDArray[np.float64], teeth: int) -> float:
-    return revolution_period(
-        head[: source.estimate_samples, 0],
-        teeth,
-        min_period=2.0 * teeth if source.min_period is None else source.min_period,
-        max_period=source.max_period,
-    ).period
+    return snap_period(
+        revolution_period(
+            head[: source.estimate_samples, 0],
+            teeth,
+            min_period=2.0 * teeth if source.min_period is None else source.min_period,
+            max_period=source.max_period,
+        ).period
+    )
 
 
 def _require_one_window(

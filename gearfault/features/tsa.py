@@ -53,6 +53,18 @@ PERIOD_SNAP = 1e-3
 angular grid of one revolution is chosen: the periods a signal gives are that exact."""
 
 
+def snap_period(period: float) -> float:
+    """An estimated period [samples] within :data:`PERIOD_SNAP` of a whole number, as that number.
+
+    Periods estimated from noise-free simulated signals of exactly 336 samples per revolution
+    came out 335.99943 … 336.00004: above the whole number, ``n`` revolutions end ``n`` × 4e-5
+    samples past a record of exactly ``n`` revolutions, which then held no window.  A real
+    period within 1e-3 samples of a whole number moves by less than 1e-3 / period.
+    """
+    whole = round(period)
+    return float(whole) if abs(period - whole) <= PERIOD_SNAP else float(period)
+
+
 @dataclass(frozen=True)
 class SynchronousAverage:
     """One averaged revolution.
