@@ -84,6 +84,51 @@ def test_csv_time_column_gives_fs(tmp_path: Path) -> None:
         read_recording(path, fs=2000.0)
 
 
+@pytest.mark.parametrize(
+    ("defect", "row"),
+    [
+        ("step", 1000),  # +0.5 ms from row 1000 on
+        ("stretch", 101),  # steps ×3 from row 100 on
+        ("reversal", 500),  # times run backwards from row 500 on
+        ("dropout", 1000),  # 100 samples missing after row 999
+        ("text", 1500),  # a time that is no number
+    ],
+)
+@pytest.mark.parametrize("chunk", [65536, 97])
+def test_a_late_defect_of_the_time_column_is_refused(
+    tmp_path: Path, defect: str, row: int, chunk: int
+) -> None:
+    """The rate comes from the first 63 rows; a time column must stay uniform after them too.
+
+    Every defect here lies past those rows and was accepted (fs = 1000 Hz, the revolutions of
+    the synchronous average cut across the gap).
+    """
+    n = 2000
+    t = np.arange(n + 100) / 1000.0
+    times = [repr(float(v)) for v in t[:n]]
+    if defect == "step":
+        times = [repr(float(v)) for v in np.where(np.arange(n) >= 1000, t[:n] + 5e-4, t[:n])]
+    elif defect == "stretch":
+        times = [
+            repr(float(v)) for v in np.where(np.arange(n) >= 100, 0.1 + 3 * (t[:n] - 0.1), t[:n])
+        ]
+    elif defect == "reversal":
+        times = times[:500] + times[500:][::-1]
+    elif defect == "dropout":
+        times = [repr(float(v)) for v in np.concatenate([t[:1000], t[1100:]])]
+    elif defect == "text":
+        times[1500] = "n/a"
+    x = np.sin(2 * np.pi * 37 * t[:n])
+    path = tmp_path / "late.csv"
+    path.write_text("time,a1\n" + "".join(f"{a},{b!r}\n" for a, b in zip(times, x.tolist())))
+    with pytest.raises(ValueError, match=rf"time column 'time' .*data row {row}\b"):
+        read_recording(path, chunk_samples=chunk)
+    path.write_text(
+        "time,a1\n" + "".join(f"{a!r},{b!r}\n" for a, b in zip(t[:n].tolist(), x.tolist()))
+    )
+    assert read_recording(path, chunk_samples=chunk).n_samples == n
+
+
 def test_wav_int16_and_float(tmp_path: Path) -> None:
     pcm = (RNG.uniform(-1, 1, (400, 2)) * 32767).astype(np.int16)
     wavfile.write(tmp_path / "s.wav", 12_000, pcm)

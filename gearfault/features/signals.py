@@ -292,6 +292,54 @@ def _fs_from_times(path: Path, name: str, values: list[str]) -> float:
     return rate_from_times(t, f"{path}: time column {name!r}")
 
 
+class _TimeCheck:
+    """Every step of a CSV time column, chunk by chunk, against the rate its head gave.
+
+    The rate comes from the first rows (:func:`_sniff_csv`); a later gap, jump or reversal
+    would cut the synchronous average across the wrong samples, so each step must stay within
+    1e-3 of ``1 / fs``, as :func:`~gearfault.features.checks.rate_from_times` asks of the head.
+    """
+
+    def __init__(self, path: Path, column: int, name: str, fs: float) -> None:
+        self.path, self.column, self.name = path, column, name
+        self.step = 1.0 / fs
+        self.last: float | None = None
+
+    @classmethod
+    def of(cls, path: Path, layout: _CsvLayout) -> _TimeCheck | None:
+        if layout.time_column is None or layout.sampling_rate is None:
+            return None
+        name = layout.columns[layout.time_column]
+        return cls(path, layout.time_column, name, layout.sampling_rate)
+
+    def feed(self, column: Any) -> None:
+        import pandas as pd
+
+        values = pd.to_numeric(column, errors="coerce").to_numpy(dtype=np.float64)
+        rows = np.asarray(column.index)
+        bad_value = np.flatnonzero(~np.isfinite(values))
+        if bad_value.size:
+            row = int(rows[bad_value[0]])
+            raise ValueError(
+                f"{self.path}: time column {self.name!r} holds {column.iloc[bad_value[0]]!r} "
+                f"(data row {row}), not a finite time"
+            )
+        joined = values if self.last is None else np.concatenate(([self.last], values))
+        steps = np.diff(joined)
+        off = np.flatnonzero(np.abs(steps - self.step) > 1e-3 * self.step)
+        if off.size:
+            i = int(off[0])  # the step into row i + 1, or into row i after the last chunk's
+            row = int(rows[i + 1]) if self.last is None else int(rows[i])
+            raise ValueError(
+                f"{self.path}: time column {self.name!r} is not uniformly increasing at data "
+                f"row {row} (step {steps[off[0]]:g} s, the first rows' {self.step:g} s): a gap "
+                "or jump in the recording, or times written with too few digits; resample it "
+                "onto a uniform grid, or drop the time column and give fs"
+            )
+        if values.size:
+            self.last = float(values[-1])
+
+
 def _csv_chunks(
     path: Path, layout: _CsvLayout, cols: list[int], chunk: int
 ) -> Iterator[NDArray[np.float64]]:
@@ -299,11 +347,12 @@ def _csv_chunks(
 
     data_cols = [i for i in range(len(layout.columns)) if i != layout.time_column]
     file_cols = [data_cols[i] for i in cols]
+    times = _TimeCheck.of(path, layout)
     reader = pd.read_csv(
         path,
         sep=layout.sep,
         header=0 if layout.has_header else None,
-        usecols=file_cols,
+        usecols=file_cols if times is None else [*file_cols, times.column],
         chunksize=chunk,
         compression=layout.compression,
         comment="#",
@@ -317,6 +366,8 @@ def _csv_chunks(
                 frame.columns = [str(c) for c in frame.columns]
                 frame = frame[[str(i) for i in file_cols]]
             else:
+                if times is not None:
+                    times.feed(frame[layout.columns[times.column]])
                 frame = frame[names_order]
             bad = [c for c, dt in frame.dtypes.items() if dt.kind not in "biuf"]
             if bad:
