@@ -12,9 +12,9 @@ Two independent estimators (Benettin et al. 1980; Wolf et al. 1985; Parker & Chu
 Both average ``log(growth)`` over the renormalisation intervals after a transient (during which
 the vector aligns with the most expanding direction).  The recorded span is cut into ``n_blocks``
 consecutive blocks; the standard error of the mean over the blocks is the uncertainty.  It
-measures the fluctuation from block to block, not the finite-time bias, which falls as 1/T
-and moves the estimate towards zero: on a linear decaying gear run (exact −155.27 1/s)
-40 revolutions give −149.90 ± 1.11 1/s, 160 give −154.1 ± 1.0, 640 give −154.9 ± 1.3.
+measures the fluctuation from block to block, not the finite-time bias, which falls as 1/T:
+on a linear decaying gear run (exact −155.27 1/s) ``analyse_run`` gives −149.90 ± 1.11 1/s
+over 40 revolutions, −154.1 ± 1.0 over 160 and −154.9 ± 1.3 over 640.
 
 Units: exponents are per unit of the right-hand side's time (1/s for the gear) for flows and per
 iteration for maps.  Multiply by a strobe period to get the exponent per strobe.
