@@ -120,11 +120,14 @@ def test_a_late_defect_of_the_time_column_is_refused(
         times[1500] = "n/a"
     x = np.sin(2 * np.pi * 37 * t[:n])
     path = tmp_path / "late.csv"
-    path.write_text("time,a1\n" + "".join(f"{a},{b!r}\n" for a, b in zip(times, x.tolist())))
+    path.write_text(
+        "time,a1\n" + "".join(f"{a},{b!r}\n" for a, b in zip(times, x.tolist(), strict=True))
+    )
     with pytest.raises(ValueError, match=rf"time column 'time' .*data row {row}\b"):
         read_recording(path, chunk_samples=chunk)
     path.write_text(
-        "time,a1\n" + "".join(f"{a!r},{b!r}\n" for a, b in zip(t[:n].tolist(), x.tolist()))
+        "time,a1\n"
+        + "".join(f"{a!r},{b!r}\n" for a, b in zip(t[:n].tolist(), x.tolist(), strict=True))
     )
     assert read_recording(path, chunk_samples=chunk).n_samples == n
 
