@@ -8,7 +8,10 @@ Every sweep and dataset job in gearfault is a list of independent runs mapped th
   ``numpy.random.SeedSequence(seed)`` (the same as ``SeedSequence(seed).spawn(n)[i]``), so a
   task's random numbers depend only on the seed and its position, never on scheduling;
 * **failures** — a task that raises is recorded as a failed :class:`TaskResult` with the
-  exception type and message, and the other tasks go on.
+  exception type and message, and the other tasks go on;
+* **lost workers** — a worker process that dies (killed by a signal, out of memory) ends the
+  call with :class:`WorkerLostError`, saying how many tasks had finished: the process pool
+  cannot tell which task it was running, so there is no result to record for it.
 
 Backends go through joblib: ``"loky"`` (default; local worker processes), ``"dask"`` (joblib's
 dask.distributed backend, on a scheduler address, an existing ``distributed.Client``, or an
@@ -27,7 +30,15 @@ from typing import Any, Literal
 
 import numpy as np
 
-__all__ = ["TaskFailedError", "TaskResult", "failures", "run_tasks", "task_seeds", "values"]
+__all__ = [
+    "TaskFailedError",
+    "TaskResult",
+    "WorkerLostError",
+    "failures",
+    "run_tasks",
+    "task_seeds",
+    "values",
+]
 
 Backend = Literal["loky", "dask", "sequential"]
 BACKENDS: tuple[str, ...] = ("loky", "dask", "sequential")
@@ -35,6 +46,31 @@ BACKENDS: tuple[str, ...] = ("loky", "dask", "sequential")
 
 class TaskFailedError(RuntimeError):
     """Raised by :meth:`TaskResult.unwrap` for a failed task."""
+
+
+class WorkerLostError(RuntimeError):
+    """A worker process died while tasks were running (killed by a signal, out of memory)."""
+
+
+def _worker_death_types() -> tuple[type[BaseException], ...]:
+    """The exceptions by which joblib/loky and dask.distributed report a dead worker."""
+    found: list[type[BaseException]] = []
+    try:
+        from joblib.externals.loky.process_executor import (
+            BrokenProcessPool,
+            TerminatedWorkerError,
+        )
+
+        found += [TerminatedWorkerError, BrokenProcessPool]
+    except ImportError:  # pragma: no cover - joblib always ships loky
+        pass
+    try:
+        from distributed.scheduler import KilledWorker
+
+        found.append(KilledWorker)
+    except ImportError:  # optional dependency
+        pass
+    return tuple(found)
 
 
 @dataclass(frozen=True)
@@ -246,9 +282,17 @@ def _joblib_stream(
 
 def _collect(stream: Iterator[TaskResult], total: int, bar: Any) -> list[TaskResult]:
     ordered: list[TaskResult | None] = [None] * total
-    for result in stream:
-        ordered[result.index] = result
-        bar.update(1)
+    done = 0
+    try:
+        for result in stream:
+            ordered[result.index] = result
+            done += 1
+            bar.update(1)
+    except _worker_death_types() as exc:
+        raise WorkerLostError(
+            f"a worker process died ({type(exc).__name__}: killed by a signal, or out of "
+            f"memory) after {done} of {total} tasks had finished"
+        ) from exc
     missing = [i for i, r in enumerate(ordered) if r is None]
     if missing:
         raise RuntimeError(f"the backend returned no result for tasks {missing[:10]}")

@@ -4,11 +4,19 @@ from __future__ import annotations
 
 import re
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from gearfault.parallel import TaskFailedError, failures, run_tasks, task_seeds, values
+from gearfault.parallel import (
+    TaskFailedError,
+    WorkerLostError,
+    failures,
+    run_tasks,
+    task_seeds,
+    values,
+)
 
 
 def seeded_task(task: int, seed: np.random.SeedSequence) -> tuple[int, float]:
@@ -110,6 +118,40 @@ def test_failure_is_recorded_and_others_complete() -> None:
     assert sum(r.ok for r in results) == 5
     with pytest.raises(TaskFailedError, match="task 3 failed: ValueError"):
         values(results)
+
+
+def killed_on_task_two(task: int) -> int:
+    """Task 2 kills its own worker process, as the OOM killer or ``kill -9`` would."""
+    import os
+    import signal
+
+    if task == 2:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return task
+
+
+def test_a_killed_worker_is_one_clear_error_and_the_cli_says_it_in_one_line(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    """joblib raised TerminatedWorkerError, which the CLI printed as a 38-line traceback, exit 1."""
+    with pytest.raises(WorkerLostError, match=r"a worker process died \(TerminatedWorkerError"):
+        run_tasks(killed_on_task_two, range(4), backend="loky", n_workers=2, progress=False)
+
+    import gearfault.parallel as parallel
+    from gearfault.cli import main
+
+    def lost(*args: object, **kwargs: object) -> list:
+        raise WorkerLostError("a worker process died (TerminatedWorkerError: …) after 1 of 2")
+
+    monkeypatch.setattr(parallel, "_collect", lost)
+    code = main(
+        ["sweep", "--param", "backlash", "--from", "0", "--to", "5e-5", "--num", "2",
+         "--workers", "2", "--no-progress", "--out", str(tmp_path / "sw")]
+    )  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1 and "gearfault: error: a worker process died" in err
+    assert not (tmp_path / "sw").exists()
 
 
 def test_task_seeds_are_reproducible_and_independent_of_reuse() -> None:

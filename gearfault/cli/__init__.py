@@ -20,6 +20,8 @@ from collections.abc import Sequence
 from types import ModuleType
 from typing import NoReturn
 
+from gearfault.parallel import WorkerLostError
+
 __all__ = ["join_negative_values", "main"]
 
 
@@ -103,7 +105,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 141
-    except (ValueError, OSError, KeyError) as exc:
+    except (ValueError, OSError, KeyError, WorkerLostError) as exc:
         msg = " ".join(str(exc).split()) or type(exc).__name__
         print(f"gearfault: error: {msg}", file=sys.stderr)
         return 2

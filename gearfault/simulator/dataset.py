@@ -925,7 +925,7 @@ def generate_dataset(
     DatasetGenerationError
         If some chunk could not be computed (the others are kept; run again to resume).
     """
-    from gearfault.parallel import run_tasks
+    from gearfault.parallel import WorkerLostError, run_tasks
 
     start = time.perf_counter()
     if not isinstance(recipe, Recipe):
@@ -956,16 +956,21 @@ def generate_dataset(
     done = {c for c in wanted if _chunk_done(root, c, sha) is not None}
     pending = [c for c in wanted if c not in done]
     tasks = [ChunkTask(str(root), recipe_dict, c) for c in pending]
-    results = run_tasks(
-        compute_chunk,
-        tasks,
-        backend=backend,
-        n_workers=workers,
-        scheduler=scheduler,
-        progress=progress,
-        description=f"{recipe.name}: chunks",
-        batch_size=1,
-    )
+    try:
+        results = run_tasks(
+            compute_chunk,
+            tasks,
+            backend=backend,
+            n_workers=workers,
+            scheduler=scheduler,
+            progress=progress,
+            description=f"{recipe.name}: chunks",
+            batch_size=1,
+        )
+    except WorkerLostError as exc:
+        raise WorkerLostError(
+            f"{exc} (chunks of {len(tasks)}; finished chunks are kept: run again to resume)"
+        ) from exc
     bad = [r for r in results if not r.ok]
     if bad:
         lines = [f"chunk {pending[r.index]}: {r.error}" for r in bad]
