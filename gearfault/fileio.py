@@ -19,6 +19,7 @@ from pathlib import Path
 
 __all__ = [
     "atomic_path",
+    "atomic_paths",
     "atomic_write_bytes",
     "atomic_write_text",
     "reading",
@@ -74,6 +75,23 @@ def atomic_path(destination: str | os.PathLike[str], suffix: str | None = None) 
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
         raise
+
+
+@contextlib.contextmanager
+def atomic_paths(*destinations: str | os.PathLike[str]) -> Iterator[list[Path]]:
+    """Temporary paths for files that belong together (a table and its copy in another format).
+
+    As :func:`atomic_path` for each; on success the old regular files among the destinations
+    are removed first and the new ones renamed after, so a kill in between leaves some of the
+    new files or none, never a new file beside an old one of another run.  On an exception
+    every destination is untouched.
+    """
+    with contextlib.ExitStack() as stack:
+        temps = [stack.enter_context(atomic_path(d)) for d in destinations]
+        yield temps
+        for dest in map(Path, destinations):
+            if dest.is_file():
+                dest.unlink()
 
 
 def _umask() -> int:

@@ -320,3 +320,41 @@ def test_waterfall_plot_offset_style(tmp_path):
     assert axes[-1].get_xlabel() == "pinion speed [r/min]"
     assert "[µm]" in axes[-1].get_ylabel()
     assert (tmp_path / "w.svg").exists()
+
+
+@pytest.mark.parametrize(
+    ("command", "files", "extra"),
+    [
+        (
+            "sweep",
+            ("sweep.npz", "runs.csv"),
+            ["--param", "backlash", "--from", "0", "--to", "5e-5"],
+        ),
+        ("waterfall", ("waterfall.npz", "waterfall.csv"), ["--from", "9000", "--to", "10000"]),
+    ],
+)
+def test_a_failed_write_leaves_the_earlier_pair_of_files_together(
+    tmp_path, capsys, monkeypatch, command, files, extra
+):
+    """The table's .npz and .csv are one result: a failure writing the second keeps both old.
+
+    The .npz used to be renamed into place before the CSV was written, so a crash (here a
+    full disk) left a new ``sweep.npz`` beside the earlier sweep's ``runs.csv``.
+    """
+    import pandas as pd
+
+    out = tmp_path / "out"
+    argv = [command, *extra, "--backend", "sequential", "--crack-depths", "0", "--out", str(out),
+            *FAST]  # fmt: skip
+    assert main([*argv, "--num", "2"]) == 0
+    before = {name: (out / name).read_bytes() for name in files}
+
+    def disk_full(self, *args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(pd.DataFrame, "to_csv", disk_full)
+    capsys.readouterr()
+    assert main([*argv, "--num", "3"]) == 2
+    assert "No space left on device" in capsys.readouterr().err
+    assert {name: (out / name).read_bytes() for name in files} == before
+    assert sorted(p.name for p in out.iterdir()) == sorted(files)  # no temporary left

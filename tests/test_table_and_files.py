@@ -122,3 +122,38 @@ def test_a_device_or_pipe_destination_is_written_into_not_replaced(tmp_path):
     finally:
         os.close(reader)
     assert os.listdir(tmp_path) == ["pipe.csv"]  # the temporary went to the system's temp dir
+
+
+def test_files_written_together_are_never_mixed_with_an_earlier_set(tmp_path, monkeypatch):
+    """A crash between the renames of a pair leaves new files only, never one new, one old."""
+    from gearfault.fileio import atomic_paths
+
+    a, b = tmp_path / "x.npz", tmp_path / "x.csv"
+    a.write_text("old a")
+    b.write_text("old b")
+    real_replace = os.replace
+    calls = []
+
+    def crash_on_second(src, dst):
+        calls.append(dst)
+        if len(calls) == 2:
+            raise KeyboardInterrupt  # the process is stopped between the two renames
+        real_replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", crash_on_second)
+    with pytest.raises(KeyboardInterrupt), atomic_paths(a, b) as (ta, tb):
+        ta.write_text("new a")
+        tb.write_text("new b")
+    present = {p.name: p.read_text() for p in tmp_path.iterdir()}
+    assert all(text.startswith("new") for text in present.values()), present
+    assert len(present) == 1  # one renamed, the other's temporary removed
+    monkeypatch.setattr(os, "replace", real_replace)
+    with atomic_paths(a, b) as (ta, tb):
+        ta.write_text("newer a")
+        tb.write_text("newer b")
+    assert (a.read_text(), b.read_text()) == ("newer a", "newer b")
+    with pytest.raises(ValueError), atomic_paths(a, b) as (ta, tb):
+        ta.write_text("never")
+        raise ValueError("the writer failed")
+    assert (a.read_text(), b.read_text()) == ("newer a", "newer b")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.csv", "x.npz"]

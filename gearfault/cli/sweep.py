@@ -196,7 +196,7 @@ def run(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from gearfault.fileio import atomic_path
+    from gearfault.fileio import atomic_paths
     from gearfault.simulator.sweep import bifurcation_sweep, canonical_parameter, parameter_unit
 
     try:
@@ -258,10 +258,10 @@ def run(args: argparse.Namespace) -> int:
     )
     elapsed = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)  # only now: a refused sweep leaves nothing behind
-    result.save(out / "sweep.npz")
     frame = result.to_frame()
-    with atomic_path(out / "runs.csv") as tmp:
-        frame.to_csv(tmp, index=False)
+    with atomic_paths(out / "sweep.npz", out / "runs.csv") as (npz_tmp, csv_tmp):
+        result.save(npz_tmp)
+        frame.to_csv(csv_tmp, index=False)
     typed = _USER_UNITS.get(name)  # the summary speaks the unit the values were typed in
     unit = typed.unit if typed else (parameter_unit(name) or "-")
     shown = typed.from_si if typed else (lambda v: v)

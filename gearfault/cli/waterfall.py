@@ -67,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from gearfault.fileio import atomic_path
+    from gearfault.fileio import atomic_paths
     from gearfault.simulator.sweep import waterfall
 
     if args.num < 1:
@@ -105,9 +105,9 @@ def run(args: argparse.Namespace) -> int:
     )
     elapsed = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)  # only now: a refused waterfall leaves nothing behind
-    result.save(out / "waterfall.npz")
-    with atomic_path(out / "waterfall.csv") as tmp:
-        result.to_frame().to_csv(tmp, index=False)
+    with atomic_paths(out / "waterfall.npz", out / "waterfall.csv") as (npz_tmp, csv_tmp):
+        result.save(npz_tmp)
+        result.to_frame().to_csv(csv_tmp, index=False)
     print(
         f"wrote {out / 'waterfall.npz'} and {out / 'waterfall.csv'}: {speeds.size} speeds × "
         f"{len(result.crack_depths)} depths in {elapsed:.1f} s, {len(result.failures)} failed"
