@@ -187,6 +187,16 @@ def test_a_sweep_whose_every_run_failed_exits_2_and_keeps_the_record(tmp_path, c
             [*"--from 1000 --to 2000 --num 2 --crack-depths x".split()],
             "--crack-depths 'x': give comma-separated depths in m",
         ),
+        (  # named samples_per_mesh_period, a setting the command line does not have
+            [*"--from 8000 --to 9000 --num 2 --steps-per-mesh-period 8".split()],
+            "--steps-per-mesh-period = 8: the waterfall's spectra sample each mesh period 16 "
+            "times, so it must be a multiple of 16 (e.g. 16)",
+        ),
+        (
+            [*"--from 8000 --to 9000 --num 2 --steps-per-mesh-period 200".split()],
+            "--steps-per-mesh-period = 200: the waterfall's spectra sample each mesh period 16 "
+            "times, so it must be a multiple of 16 (e.g. 192 or 208)",
+        ),
     ],
 )
 def test_waterfall_command_bad_input_is_one_line_exit_2(tmp_path, capsys, argv, message):

@@ -58,6 +58,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--style", choices=("3d", "offset"), default="3d", help="plot style")
 
 
+WATERFALL_SAMPLES_PER_MESH_PERIOD = 16
+"""Samples per mesh period of the waterfall's spectra (``waterfall``'s default)."""
+
+
 def run(args: argparse.Namespace) -> int:
     check_outputs(args, plot=FIGURE_SUFFIXES)
 
@@ -83,6 +87,15 @@ def run(args: argparse.Namespace) -> int:
     changes = integration_changes(args)
     if changes:
         scenario = scenario.with_(integration=dataclasses.replace(scenario.integration, **changes))
+    steps = scenario.integration.steps_per_mesh_period
+    per = WATERFALL_SAMPLES_PER_MESH_PERIOD
+    if steps % per:
+        near = [m for m in (steps - steps % per, steps - steps % per + per) if m >= per]
+        raise ValueError(
+            f"--steps-per-mesh-period = {steps}: the waterfall's spectra sample each mesh period "
+            f"{per} times, so it must be a multiple of {per} (e.g. "
+            f"{' or '.join(str(m) for m in near)})"
+        )
     first = user_to_si("speed", args.start, "--from")
     last = user_to_si("speed", args.stop, "--to") if args.num > 1 else first
     speeds = np.linspace(first, last, args.num)
@@ -93,6 +106,7 @@ def run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     result = waterfall(
         speeds,
+        samples_per_mesh_period=WATERFALL_SAMPLES_PER_MESH_PERIOD,
         crack_depths=depths,
         scenario=scenario,
         dof=args.dof,
