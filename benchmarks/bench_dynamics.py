@@ -4,9 +4,10 @@ Run: ``python benchmarks/bench_dynamics.py [--quick]``.  Prints, from one run on
 
 * fast path: RK4 steps/s and mesh periods/s (single thread = per core), over a long run;
 * tangent (variational) kernel: steps/s with one tangent vector;
-* reference path (``solve_ivp`` DOP853, Python right-hand side): mesh periods/s at rtol 1e-10
-  and at the tolerance that matches the fast path's accuracy on the same model, and the
-  speed ratios (target ≥ 1000×);
+* reference path (``solve_ivp`` DOP853, Python right-hand side, best of the same number of
+  repeats as the fast path): mesh periods/s at rtol 1e-10, 1e-6, 1e-7, 1e-8, and the speed
+  ratio at the fast path's accuracy on the same model, interpolated between the two
+  tolerances that bracket it (target ≥ 1000×);
 * compile overhead: a fresh process with an empty numba cache, then a second process with the
   cache filled (the cached overhead).
 
@@ -18,6 +19,7 @@ synthetic one otherwise) at 10 000 r/min in a regular regime without contact los
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import subprocess
 import sys
@@ -78,7 +80,7 @@ def _error(strobes, truth) -> float:
     return float(np.max(np.abs(strobes - truth) / np.abs(truth).max(axis=0)))
 
 
-def bench_reference(table, rtols: list[float]) -> dict[str, float]:
+def bench_reference(table, rtols: list[float], repeat: int) -> dict[str, float]:
     start = simulate(
         PAIR,
         OP,
@@ -104,14 +106,37 @@ def bench_reference(table, rtols: list[float]) -> dict[str, float]:
     fast = simulate(PAIR, OP, table, one, initial_state=u0).mesh_strobe_state
     out = {"fast_error": _error(fast, truth)}
     for rtol in rtols:
-        t0 = time.perf_counter()
-        ref = simulate(
-            PAIR, OP, table, one, initial_state=u0, method="reference", reference_rtol=rtol
-        )
-        dt = time.perf_counter() - t0
+
+        def run(rtol: float = rtol):
+            return simulate(
+                PAIR, OP, table, one, initial_state=u0, method="reference", reference_rtol=rtol
+            )
+
+        dt = _best(run, repeat)  # best of as many repeats as the fast path gets
         out[f"ref_{rtol:g}_mesh_per_s"] = 21 / dt
-        out[f"ref_{rtol:g}_error"] = _error(ref.mesh_strobe_state, truth)
+        out[f"ref_{rtol:g}_error"] = _error(run().mesh_strobe_state, truth)
     return out
+
+
+def same_accuracy_ratio(res: dict[str, float], fast_mesh: float, rtols: list[float]) -> str:
+    """The speed ratio at the fast path's error: the two tolerances that bracket it and the
+    log-log interpolation between them (the first rtol at or below the error alone would
+    credit the reference with up to a decade more accuracy than the fast path has)."""
+    target = res["fast_error"]
+    pts = sorted(
+        ((res[f"ref_{rt:g}_error"], fast_mesh / res[f"ref_{rt:g}_mesh_per_s"], rt) for rt in rtols),
+        reverse=True,
+    )  # from the loosest (largest error) to the tightest
+    for (e_hi, q_hi, rt_hi), (e_lo, q_lo, rt_lo) in itertools.pairwise(pts):
+        if e_lo <= target <= e_hi and e_lo < e_hi:
+            w = (np.log(e_hi) - np.log(target)) / (np.log(e_hi) - np.log(e_lo))
+            q = float(np.exp((1 - w) * np.log(q_hi) + w * np.log(q_lo)))
+            return (
+                f"same accuracy ({target:.2e}): fast/reference ≈ {q:,.0f}× (log-interpolated "
+                f"between rtol {rt_hi:g}, error {e_hi:.2e}: {q_hi:,.0f}×, and rtol {rt_lo:g}, "
+                f"error {e_lo:.2e}: {q_lo:,.0f}×)   (target ≥ 1000×)"
+            )
+    return f"same accuracy: no two tolerances bracket the fast path's error {target:.2e}"
 
 
 _CHILD = textwrap.dedent(
@@ -160,7 +185,7 @@ def main() -> None:
         f"= {steps / N / f_mesh:.1f}× real time   (target ≥ 10 M steps/s per core)"
     )
     print(f"tangent kernel (1 vector): {tangent_steps / 1e6:.2f} M steps/s")
-    res = bench_reference(table, [1e-10, 1e-6, 1e-7, 1e-8])
+    res = bench_reference(table, [1e-10, 1e-6, 1e-7, 1e-8], 2 if args.quick else 3)
     fast_mesh = steps / N
     print(f"fast path strobe error at N = {N}: {res['fast_error']:.2e} (vs N = 4096)")
     for rtol in (1e-10, 1e-6, 1e-7, 1e-8):
@@ -169,13 +194,7 @@ def main() -> None:
             f"solve_ivp DOP853 rtol {rtol:g}: {r:,.1f} mesh periods/s, strobe error "
             f"{res[f'ref_{rtol:g}_error']:.2e}; fast/reference = {fast_mesh / r:,.0f}×"
         )
-    matched = [rt for rt in (1e-6, 1e-7, 1e-8) if res[f"ref_{rt:g}_error"] <= res["fast_error"]]
-    if matched:
-        rt = matched[0]
-        print(
-            f"same accuracy (reference rtol {rt:g}): fast/reference = "
-            f"{fast_mesh / res[f'ref_{rt:g}_mesh_per_s']:,.0f}×   (target ≥ 1000×)"
-        )
+    print(same_accuracy_ratio(res, fast_mesh, [1e-6, 1e-7, 1e-8, 1e-10]))
     (imp0, first0, again0), (imp1, first1, again1) = bench_compile()
     print(
         f"first process, empty numba cache: import {imp0:.2f} s, first simulate {first0:.2f} s, "
