@@ -525,9 +525,10 @@ def timing() -> None:
             est.diagnose(test.X, test.groups)
             best_pred = min(best_pred, time.perf_counter() - t0)
         n_sec = np.unique(test.groups).size
+        n_fit = np.unique(data.groups).size
         print(
-            f"{cls.__name__}: fit on 256 sections {best_fit:.2f} s; diagnose 64 sections "
-            f"{best_pred:.2f} s = {1e3 * best_pred / n_sec:.1f} ms per section"
+            f"{cls.__name__}: fit on {n_fit} sections {best_fit:.2f} s; diagnose {n_sec} "
+            f"sections {best_pred:.2f} s = {1e3 * best_pred / n_sec:.1f} ms per section"
         )
     # per-section DBSCAN on averaged revolutions: own precomputed vs scikit-learn
     est = DBSCANDiagnoser(strobes_per_revolution=21).fit(data.X, data.y, data.groups)
