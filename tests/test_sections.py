@@ -41,6 +41,7 @@ def test_mesh_section_tooth_index_and_names() -> None:
         states,
         coordinates=("y_pinion", "v_y_pinion"),
         state_names=NAMES,
+        units=("m", "m/s"),
         teeth=TEETH,
         first_strobe_index=3,
         period=1 / 3500,
@@ -55,7 +56,7 @@ def test_mesh_section_tooth_index_and_names() -> None:
 
 
 def test_mesh_strobe_is_period_21_and_revolution_strobe_period_1() -> None:
-    section = poincare_section(_gear_like_strobes(), teeth=TEETH, period=1 / 3500)
+    section = poincare_section(_gear_like_strobes(), units=("m", "m"), teeth=TEETH, period=1 / 3500)
     assert detect_period(section.points).period == TEETH
     rev = revolution_section(section, tooth=5)
     assert rev.strobe == "revolution" and len(rev) == 10
@@ -69,7 +70,11 @@ def test_mesh_strobe_is_period_21_and_revolution_strobe_period_1() -> None:
 
 def test_revolution_strobe_direct() -> None:
     section = poincare_section(
-        _gear_like_strobes(2)[::TEETH], strobe="revolution", teeth=TEETH, revolution_tooth=4
+        _gear_like_strobes(2)[::TEETH],
+        units=("m", "m"),
+        strobe="revolution",
+        teeth=TEETH,
+        revolution_tooth=4,
     )
     assert np.all(section.tooth_index == 4)
     with pytest.raises(ValueError, match="mesh-strobe"):
@@ -78,7 +83,11 @@ def test_revolution_strobe_direct() -> None:
 
 def test_frame_for_datasets() -> None:
     section = poincare_section(
-        _gear_like_strobes(2), coordinates=(0, 2), state_names=NAMES, teeth=TEETH
+        _gear_like_strobes(2),
+        coordinates=(0, 2),
+        state_names=NAMES,
+        units=("m", "m/s"),
+        teeth=TEETH,
     )
     frame = section.to_frame()
     assert list(frame.columns) == ["strobe_index", "tooth_index", "y_pinion", "v_y_pinion"]
@@ -136,14 +145,18 @@ def test_phase_portrait_drops_transient() -> None:
     assert portrait.x.size == 51
     np.testing.assert_allclose(portrait.x**2 + portrait.y**2, 1.0)
     with pytest.raises(ValueError, match="needs time"):
-        phase_portrait(states, t_start=1.0)
+        phase_portrait(states, t_start=1.0, units=("m", "m/s"))
 
 
 def test_plots_carry_units() -> None:
     import matplotlib.pyplot as plt
 
     section = poincare_section(
-        _gear_like_strobes(2), coordinates=(0, 2), state_names=NAMES, teeth=TEETH
+        _gear_like_strobes(2),
+        coordinates=(0, 2),
+        state_names=NAMES,
+        units=("m", "m/s"),
+        teeth=TEETH,
     )
     ax = plot_section(section, by_tooth=True)
     assert ax.get_xlabel() == "y_pinion [m]" and ax.get_ylabel() == "v_y_pinion [m/s]"
@@ -180,3 +193,28 @@ def test_plots_carry_units() -> None:
 def test_bad_section_arguments(kwargs: dict[str, object], message: str) -> None:
     with pytest.raises(ValueError, match=re.escape(message)):
         poincare_section(_gear_like_strobes(1), **kwargs)  # type: ignore[arg-type]
+
+
+def test_units_follow_the_chosen_coordinates_of_the_gear_state() -> None:
+    """The default units were ("m", "m/s") whatever was chosen: y₁ against z₁ of the model's
+    10-column state was labelled "x1 [m/s]", ``("v_y1", "y1")`` "v_y1 [m]", "y1 [m/s]"."""
+    import matplotlib.pyplot as plt
+
+    from gearfault.simulator.dynamics.model import STATE_NAMES
+
+    rng = np.random.default_rng(3)
+    states = rng.standard_normal((42, 10)) * np.r_[np.full(5, 1e-6), np.full(5, 1e-2)]
+    default = poincare_section(states)
+    assert default.names == ("y1", "z1") and default.units == ("m", "m")
+    swapped = poincare_section(states, coordinates=("v_y1", "y1"))
+    assert swapped.units == ("m/s", "m")
+    np.testing.assert_array_equal(swapped.points, states[:, [5, 0]])
+    portrait = phase_portrait(states, coordinates=(4, 9), state_names=STATE_NAMES)
+    assert (portrait.names, portrait.units) == (("x", "v_x"), ("m", "m/s"))
+    ax = plot_section(default)
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("y1 [m]", "z1 [m]")
+    plt.close("all")
+    with pytest.raises(ValueError, match=r"units: give the units of 'x0' and 'x1'"):
+        poincare_section(states[:, :4])
+    with pytest.raises(ValueError, match=r"units = \('m',\): give two"):
+        poincare_section(states, units=("m",))  # type: ignore[arg-type]

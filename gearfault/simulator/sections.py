@@ -143,7 +143,7 @@ def poincare_section(
     *,
     coordinates: tuple[Coordinate, Coordinate] = (0, 1),
     state_names: Sequence[str] | None = None,
-    units: tuple[str, str] = ("m", "m/s"),
+    units: tuple[str, str] | None = None,
     strobe: StrobeKind = "mesh",
     teeth: int | None = None,
     first_strobe_index: int = 0,
@@ -160,9 +160,12 @@ def poincare_section(
         The two coordinates, by index or by name (with ``state_names``), e.g.
         ``("y_pinion", "v_y_pinion")``.
     state_names : sequence of str, optional
-        Names of the state coordinates.
-    units : (str, str)
-        Units of the two coordinates (SI), for labels and tables.
+        Names of the state coordinates; default the gear model's ``STATE_NAMES`` for its
+        10-column state, else ``x0, x1, …``.
+    units : (str, str), optional
+        Units of the two coordinates (SI), for labels and tables.  Default: from the gear
+        model's state names (``m`` for a displacement, ``m/s`` for a ``v_…`` velocity); any
+        other state must give them.
     strobe : {"mesh", "revolution", "custom"}
         The strobe that made the samples.
     teeth : int, optional
@@ -189,6 +192,7 @@ def poincare_section(
             f"state_names = {tuple(state_names)!r} has {len(state_names)} names; allowed exactly "
             f"{states.shape[1]}, one per state coordinate"
         )
+    state_names = _model_names(state_names, states.shape[1])
     i = _resolve(coordinates[0], state_names, states.shape[1])
     j = _resolve(coordinates[1], state_names, states.shape[1])
     first = positive_int("first_strobe_index", first_strobe_index, lo=0)
@@ -207,16 +211,13 @@ def poincare_section(
             tooth_index = np.full(states.shape[0], tooth, dtype=np.int64)
         else:
             tooth_index = strobe_index % z
-    names = (
-        str(state_names[i]) if state_names is not None else f"x{i}",
-        str(state_names[j]) if state_names is not None else f"x{j}",
-    )
+    names, units = _names_and_units(state_names, states.shape[1], (i, j), units)
     return PoincareSection(
         points=_readonly(states[:, [i, j]]),
         strobe_index=_readonly(strobe_index),
         tooth_index=None if tooth_index is None else _readonly(tooth_index),
         names=names,
-        units=(str(units[0]), str(units[1])),
+        units=units,
         strobe=strobe,
         period=period,
         teeth=z,
@@ -340,7 +341,7 @@ def phase_portrait(
     *,
     coordinates: tuple[Coordinate, Coordinate] = (0, 1),
     state_names: Sequence[str] | None = None,
-    units: tuple[str, str] = ("m", "m/s"),
+    units: tuple[str, str] | None = None,
     time: Any = None,
     t_start: float | None = None,
 ) -> PhasePortrait:
@@ -362,8 +363,10 @@ def phase_portrait(
     PhasePortrait
     """
     x = _states_2d("states", states)
+    state_names = _model_names(state_names, x.shape[1])
     i = _resolve(coordinates[0], state_names, x.shape[1])
     j = _resolve(coordinates[1], state_names, x.shape[1])
+    names, units = _names_and_units(state_names, x.shape[1], (i, j), units)
     if t_start is not None:
         if time is None:
             raise ValueError("t_start needs time")
@@ -371,16 +374,49 @@ def phase_portrait(
         if t.size != x.shape[0]:
             raise ValueError(f"time has {t.size} samples for {x.shape[0]} states")
         x = x[t >= t_start]
-    names = (
-        str(state_names[i]) if state_names is not None else f"x{i}",
-        str(state_names[j]) if state_names is not None else f"x{j}",
-    )
     return PhasePortrait(
         x=_readonly(x[:, i].copy()),
         y=_readonly(x[:, j].copy()),
         names=names,
-        units=(str(units[0]), str(units[1])),
+        units=units,
     )
+
+
+def _model_names(state_names: Sequence[str] | None, width: int) -> Sequence[str] | None:
+    """The gear model's ``STATE_NAMES`` for its 10-column state when no names are given."""
+    from gearfault.simulator.dynamics.model import STATE_NAMES
+
+    if state_names is None and width == len(STATE_NAMES):
+        return STATE_NAMES
+    return state_names
+
+
+def _names_and_units(
+    state_names: Sequence[str] | None,
+    width: int,
+    chosen: tuple[int, int],
+    units: tuple[str, str] | None,
+) -> tuple[tuple[str, str], tuple[str, str]]:
+    """Names and units [SI] of the two chosen coordinates.
+
+    Units default to the gear model's: a displacement in m, a ``v_…`` velocity in m/s (until
+    session 11 the default was ("m", "m/s") whatever was chosen, so y₁ against z₁ was
+    labelled a velocity).
+    """
+    from gearfault.simulator.dynamics.model import STATE_NAMES
+
+    names = tuple(str(state_names[k]) if state_names is not None else f"x{k}" for k in chosen)
+    if units is not None:
+        if len(units) != 2:
+            raise ValueError(f"units = {units!r}: give two, one per coordinate")
+        return (names[0], names[1]), (str(units[0]), str(units[1]))
+    if not all(n in STATE_NAMES for n in names):
+        raise ValueError(
+            f"units: give the units of {names[0]!r} and {names[1]!r} (SI); they are known "
+            f"only for the gear model's state ({', '.join(STATE_NAMES)})"
+        )
+    derived = tuple("m/s" if n.startswith("v_") else "m" for n in names)
+    return (names[0], names[1]), (derived[0], derived[1])
 
 
 def _label(name: str, unit: str) -> str:
