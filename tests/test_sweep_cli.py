@@ -308,6 +308,36 @@ def test_plots_carry_units_and_colour_states(tmp_path):
         plot_bifurcation(res, None, layout="grid")  # type: ignore[arg-type]
 
 
+@pytest.mark.parametrize(("dof", "symbol"), [("y1", "y₁"), ("z1", "z₁"), ("x", "x")])
+def test_waterfall_figures_name_the_coordinate_of_the_spectra(tmp_path, dof, symbol):
+    """Both waterfall figures said "y₁" whatever ``dof`` the spectra were computed of."""
+    from gearfault.reproduce.figures import plot_waterfall as plot_figure7
+    from gearfault.simulator.sweep import waterfall
+
+    sc = Scenario(
+        operating=op(),
+        integration=IntegrationOptions(transient_revolutions=5, record_revolutions=6),
+    )
+    table = StiffnessTable.constant(5.9e8, 21)
+    res = waterfall(
+        np.array([9000.0, 10000.0]) * 2 * math.pi / 60,
+        crack_depths=(0.0,),
+        scenario=sc,
+        stiffness_tables={0.0: table},
+        dof=dof,
+        backend="sequential",
+        progress=False,
+    )
+    for style in ("offset", "3d"):
+        fig = plot_waterfall(res, tmp_path / f"w_{style}.png", style=style, max_frequency=8000.0)
+        labels = [ax.get_ylabel() for ax in fig.get_axes()]
+        labels += [ax.get_zlabel() for ax in fig.get_axes() if hasattr(ax, "get_zlabel")]
+        amplitude = [t for t in labels if "amplitude" in t]
+        assert amplitude and all(f"amplitude of {symbol} [µm]" in t for t in amplitude), labels
+    plot_figure7(res, tmp_path / "fig7.png", extra_formats=())
+    assert (tmp_path / "fig7.png").exists()
+
+
 def test_waterfall_plot_offset_style(tmp_path):
     from gearfault.simulator.sweep import waterfall
 

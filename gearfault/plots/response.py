@@ -22,7 +22,10 @@ from gearfault.simulator.dynamics.response import Response
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["amplitude_spectrum", "plot_response"]
+__all__ = ["DOF_SYMBOLS", "amplitude_spectrum", "plot_response"]
+
+DOF_SYMBOLS: dict[str, str] = {"y1": "y₁", "z1": "z₁", "y2": "y₂", "z2": "z₂", "x": "x"}
+"""Axis-label symbols of the five reduced coordinates (all in m)."""
 
 _DOF_LABELS = {
     "y1": "pinion y₁",

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
+from gearfault.plots.response import DOF_SYMBOLS
 from gearfault.simulator.sweep import WaterfallResult
 
 if TYPE_CHECKING:
@@ -66,6 +67,7 @@ def plot_waterfall(
     if style not in ("3d", "offset"):
         raise ValueError(f"style = {style!r}; choose '3d' or 'offset'")
     n_depth = len(result.crack_depths)
+    symbol = DOF_SYMBOLS.get(result.dof, result.dof)  # the coordinate the spectra are of
     fig = Figure(figsize=(5.2 * n_depth, 8.0), layout="constrained")
     grid = fig.add_gridspec(2, n_depth, height_ratios=(2.2, 1.0))
     speeds_rpm = result.speeds * _RPM
@@ -102,10 +104,10 @@ def plot_waterfall(
         ax.set_xlabel("frequency [kHz]")
         if style == "3d":
             ax.set_ylabel("speed [r/min]", labelpad=8)
-            ax.set_zlabel("amplitude of y₁ [µm]", labelpad=6)
+            ax.set_zlabel(f"amplitude of {symbol} [µm]", labelpad=6)
             ax.set_box_aspect(None, zoom=0.82)
         else:
-            ax.set_ylabel(f"amplitude of y₁ [µm], offset {offset:.3g} µm per speed")
+            ax.set_ylabel(f"amplitude of {symbol} [µm], offset {offset:.3g} µm per speed")
         ax.set_title(_label(depth), fontsize=10)
     ax2 = fig.add_subplot(grid[1, :])
     for di, depth in enumerate(result.crack_depths):
@@ -139,7 +141,7 @@ def plot_waterfall(
             )
             shown = True
     ax2.set_xlabel("pinion speed [r/min]")
-    ax2.set_ylabel("response amplitude of y₁ [µm]")
+    ax2.set_ylabel(f"response amplitude of {symbol} [µm]")
     ax2.grid(True, alpha=0.3)
     ax2.legend(fontsize=8)
     if title:

@@ -192,8 +192,9 @@ def plot_waterfall(
     extra_formats: Sequence[str] = ("svg",),
     max_frequency: float | None = None,
 ) -> list[Path]:
-    """Fig. 7: amplitude spectra of y₁ against speed (a 3-D waterfall per crack depth, healthy
-    beside cracked) and the response amplitude against speed with each critical speed.
+    """Fig. 7: amplitude spectra of the result's coordinate (y₁ in the paper) against speed (a
+    3-D waterfall per crack depth, healthy beside cracked) and the response amplitude against
+    speed with each critical speed.
 
     Parameters
     ----------
@@ -206,7 +207,10 @@ def plot_waterfall(
     """
     from matplotlib.figure import Figure
 
+    from gearfault.plots.response import DOF_SYMBOLS
+
     depths = list(result.crack_depths)
+    symbol = DOF_SYMBOLS.get(result.dof, result.dof)
     rpm = result.speeds * 60.0 / (2.0 * math.pi)
     fig = Figure(figsize=(5.0 * len(depths) + 1.0, 8.5), layout="constrained")
     grid = fig.add_gridspec(2, len(depths), height_ratios=(3, 2))
@@ -229,7 +233,7 @@ def plot_waterfall(
             )
         ax.set_xlabel("frequency [kHz]", fontsize=8)
         ax.set_ylabel("speed [r/min]", fontsize=8)
-        ax.set_zlabel("amplitude of y₁ [µm]", fontsize=8)
+        ax.set_zlabel(f"amplitude of {symbol} [µm]", fontsize=8)
         ax.set_zlim(0, zmax)
         ax.set_title(_depth_label(depth), fontsize=9, color=depth_colour(i))
         ax.tick_params(labelsize=7)
@@ -250,10 +254,10 @@ def plot_waterfall(
             label=f"critical speed {w * 60.0 / (2.0 * math.pi):.5g} r/min, {a * 1e6:.3g} µm",
         )
     ax2.set_xlabel("input speed [r/min]")
-    ax2.set_ylabel("half peak-to-peak of y₁ [µm]")
+    ax2.set_ylabel(f"half peak-to-peak of {symbol} [µm]")
     ax2.grid(True, lw=0.3, alpha=0.5)
     ax2.legend(fontsize=7)
-    fig.suptitle(title or "Waterfall of the pinion's y response (Fig. 7)", fontsize=10)
+    fig.suptitle(title or f"Waterfall of the {symbol} response (Fig. 7)", fontsize=10)
     return save_figure(fig, path, extra_formats)
 
 
