@@ -26,7 +26,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--split",
         default="heldout",
         metavar="SPEC",
-        help="heldout (default), grouped[:K], region:PARAM[:LOW|HIGH], depth, noise:SNR,…",
+        help="heldout (default), grouped[:K], region:PARAM[:LOW|HIGH], depth, "
+        "noise:SNR,… (SNR in dB)",
     )
     parser.add_argument("--baselines", action="store_true", help="also run the three baselines")
     parser.add_argument(

@@ -147,7 +147,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--from", dest="start", type=float, required=True, metavar="V",
         help="first value (r/min for speed, degrees for angles, else SI)",
     )  # fmt: skip
-    parser.add_argument("--to", dest="stop", type=float, required=True, metavar="V")
+    parser.add_argument(
+        "--to", dest="stop", type=float, required=True, metavar="V",
+        help="last value (same unit as --from)",
+    )  # fmt: skip
     parser.add_argument("--num", type=int, required=True, metavar="N", help="number of values")
     parser.add_argument(
         "--crack-depths",

@@ -51,7 +51,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--false-alarm-rate", type=float, metavar="A", help="false-alarm target (default 0.01)"
     )
-    parser.add_argument("--eps", type=float, metavar="E", help="fix Eps instead of searching it")
+    parser.add_argument(
+        "--eps",
+        type=float,
+        metavar="E",
+        help="fix Eps instead of searching it [dimensionless: in the diagnoser's scaled "
+        "coordinates]",
+    )
     g = parser.add_argument_group("recordings (window features)")
     g.add_argument(
         "--features",

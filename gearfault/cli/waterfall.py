@@ -26,12 +26,21 @@ from gearfault.cli.sweep import (
 )
 
 NAME = "waterfall"
-HELP = "waterfall over speed: spectra of y1 per crack depth, critical speed and amplitude"
+HELP = (
+    "waterfall over speed: spectra of one coordinate (--dof, default y1) per crack depth, "
+    "critical speed and amplitude"
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--from", dest="start", type=float, required=True, metavar="RPM")
-    parser.add_argument("--to", dest="stop", type=float, required=True, metavar="RPM")
+    parser.add_argument(
+        "--from", dest="start", type=float, required=True, metavar="RPM",
+        help="first pinion speed [r/min]",
+    )  # fmt: skip
+    parser.add_argument(
+        "--to", dest="stop", type=float, required=True, metavar="RPM",
+        help="last pinion speed [r/min]",
+    )  # fmt: skip
     parser.add_argument("--num", type=int, required=True, metavar="N", help="number of speeds")
     parser.add_argument(
         "--crack-depths",

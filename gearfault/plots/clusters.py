@@ -42,7 +42,7 @@ _PERIOD_COLOURS = ("#1f77b4", "#2ca02c", "#9467bd", "#17becf", "#bcbd22", "#8c56
 
 
 def _label(name: str) -> str:
-    return COORDINATE_LABELS.get(name, f"{name} [coordinate unit]")
+    return COORDINATE_LABELS.get(name, f"{name} [unit not stated by the data]")
 
 
 def plot_diagnosed_section(
