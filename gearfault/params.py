@@ -585,6 +585,21 @@ class Scenario:
     integration: IntegrationOptions = field(default_factory=IntegrationOptions)
 
     def __post_init__(self) -> None:
+        for name, kind in (
+            ("pair", GearPair),
+            ("operating", Operating),
+            ("mesh", MeshOptions),
+            ("integration", IntegrationOptions),
+        ):
+            if not isinstance(getattr(self, name), kind):
+                raise ValueError(
+                    f"Scenario.{name} must be {kind.__name__}, got "
+                    f"{type(getattr(self, name)).__name__} {getattr(self, name)!r}"
+                )
+        if self.crack is not None and not isinstance(self.crack, Crack):
+            raise ValueError(
+                f"Scenario.crack must be Crack or None, got {type(self.crack).__name__}"
+            )
         if self.crack is not None:
             from gearfault.simulator.mesh.geometry import check_crack
 

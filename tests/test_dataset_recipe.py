@@ -415,3 +415,39 @@ def test_thresholds_and_defaults_are_in_the_normalised_recipe() -> None:
     assert d["labels"]["chaos_evidence"] == "lyapunov"
     assert d["sensor"]["quantity"] == "acceleration"
     assert d["integration"]["steps_per_mesh_period"] == 128
+
+
+def test_recipe_parts_built_in_python_are_validated_as_the_parser_does() -> None:
+    """The recipe's dataclasses took any value when built directly (only the TOML parser
+    checked): quantity 'temperature', points −3, min > max, scale 'cubic', rel_tol −1 and a
+    spectrum of more revolutions than the record were all accepted (a helper's audit)."""
+    import dataclasses
+
+    from gearfault.simulator.recipe import (
+        AnalysisSettings,
+        ParameterSpec,
+        RecordSettings,
+        SensorSettings,
+    )
+
+    cases = [
+        (lambda: SensorSettings(quantity="temperature"), "[sensor].quantity = 'temperature'"),
+        (lambda: SensorSettings(coordinate="q9"), "[sensor].coordinate = 'q9' is not allowed"),
+        (lambda: ParameterSpec("speed", "range", (), 9.0, 1.0), "min = 9 must not exceed max"),
+        (lambda: ParameterSpec("speed", "range", (), 1.0, 9.0, "cubic"), ".scale = 'cubic'"),
+        (lambda: ParameterSpec("speed", "levels", (1.0, 1.0)), "give distinct levels"),
+        (lambda: ParameterSpec("speed", "fixed", ()), "a fixed value needs exactly one"),
+        (lambda: AnalysisSettings(rel_tol=-1.0), "[analysis].rel_tol = -1 is out of range"),
+        (lambda: AnalysisSettings(lyapunov="yes"), "[analysis].lyapunov = 'yes'"),
+        (lambda: RecordSettings(spectrum_window="kaiser"), "spectrum_window = 'kaiser'"),
+    ]
+    for build, message in cases:
+        with pytest.raises(ValueError, match=re.escape(message)):
+            build()
+    recipe = recipe_from_dict(copy.deepcopy(BASE))
+    with pytest.raises(ValueError, match=r"\[design\]\.points = -3 is out of range"):
+        dataclasses.replace(recipe.design, points=-3)
+    revs = recipe.integration.record_revolutions
+    with pytest.raises(ValueError, match=r"\[record\]\.spectrum_revolutions = 999 is out of range"):
+        dataclasses.replace(recipe, record=RecordSettings(spectrum_revolutions=999))
+    assert dataclasses.replace(recipe, record=RecordSettings(spectrum_revolutions=revs)).record

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from typing import Any
 
 import pytest
@@ -340,3 +341,18 @@ def test_inertia_solid_disc_of_pitch_radius():
     r = 21 * 1.6e-3 / math.cos(math.radians(23.5)) / 2
     assert g.inertia == pytest.approx(0.5 * 0.92 * r**2)
     assert _pinion(moment_of_inertia=2e-4).inertia == 2e-4
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"pair": None}, "Scenario.pair must be GearPair, got NoneType None"),
+        ({"operating": {}}, "Scenario.operating must be Operating, got dict {}"),
+        ({"crack": 3e-3}, "Scenario.crack must be Crack or None, got float"),
+        ({"integration": 128}, "Scenario.integration must be IntegrationOptions, got int 128"),
+    ],
+)
+def test_scenario_members_must_be_the_parameter_objects(change, message):
+    """Scenario(pair=None) was accepted and failed later, deep inside a run."""
+    with pytest.raises(ValueError, match=re.escape(message)):
+        Scenario(**change)

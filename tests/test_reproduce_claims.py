@@ -326,3 +326,29 @@ def test_scorecard_writes_markdown_and_json(tmp_path) -> None:
     assert data["counts"] == {"reproduced": 0, "partly": 1, "not reproduced": 0}
     text = md.read_text(encoding="utf-8")
     assert "**partly**" in text and "because" in text and "fig05.png" in text
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"crack_depths": (-1e-3,)}, "ReproduceSettings.crack_depths: Crack.depth = -0.001 m"),
+        ({"crack_depths": (0.0, 9e-3)}, "the crack tip would pass the tooth centre line"),
+        ({"backlash_values": (-1e-6,)}, "ReproduceSettings.backlash_values: Operating.backlash"),
+        ({"speed_values": ()}, "ReproduceSettings.speed_values = (): give a non-empty"),
+        ({"damping_values": (2.0,)}, "Operating.mesh_damping_ratio = 2 is out of range"),
+        ({"response_revolutions": -2}, "ReproduceSettings.response_revolutions = -2"),
+        ({"response_samples_per_mesh_period": 7}, "= 7 must divide the steps per mesh period"),
+        ({"detail_depth": 0.0}, "ReproduceSettings.detail_depth = 0 is out of range"),
+    ],
+)
+def test_reproduce_settings_are_validated_at_construction(change, message):
+    """A helper's audit built settings with negative depths and backlash, no revolutions and a
+    sample count that divides nothing: all accepted until a run failed or drew nonsense."""
+    import dataclasses
+
+    from gearfault.reproduce.pipeline import ReproduceSettings
+
+    with pytest.raises(ValueError, match=re.escape(message)):
+        dataclasses.replace(ReproduceSettings.reduced(), **change)
+    full = ReproduceSettings.full()
+    assert dataclasses.replace(full, crack_depths=[0, 1e-3]).crack_depths == (0.0, 1e-3)

@@ -35,6 +35,8 @@ from gearfault.params import (
     MeshOptions,
     Operating,
     Scenario,
+    check_int,
+    check_range,
     paper_pair,
 )
 from gearfault.reproduce.calibration import DefaultSet
@@ -146,6 +148,50 @@ class ReproduceSettings:
     response_revolutions: int = 12
     response_samples_per_mesh_period: int = 32
     detail_depth: float = DETAIL_DEPTH
+
+    def __post_init__(self) -> None:
+        owner = "ReproduceSettings"
+        if not isinstance(self.sweep_options, IntegrationOptions):
+            raise ValueError(
+                f"{owner}.sweep_options must be an IntegrationOptions, got "
+                f"{type(self.sweep_options).__name__}"
+            )
+        # each swept value through the object that holds it in a run, so the ranges are the
+        # operating point's and the crack's own
+        fields: dict[str, Callable[[float], object]] = {
+            "crack_depths": lambda q: q == 0.0 or Scenario(crack=Crack(depth=q)),
+            "speed_values": lambda v: dataclasses.replace(Operating(), speed=v),
+            "backlash_values": lambda v: dataclasses.replace(Operating(), backlash=v),
+            "error_values": lambda v: dataclasses.replace(Operating(), error_amplitude=v),
+            "damping_values": lambda v: dataclasses.replace(Operating(), mesh_damping_ratio=v),
+            "waterfall_speeds": lambda v: dataclasses.replace(Operating(), speed=v),
+        }
+        for name, check in fields.items():
+            raw = getattr(self, name)
+            if isinstance(raw, str) or not isinstance(raw, Sequence) or len(raw) == 0:
+                raise ValueError(f"{owner}.{name} = {raw!r}: give a non-empty sequence of numbers")
+            values = tuple(check_range(owner, name, v) for v in raw)
+            for v in values:
+                try:
+                    check(v)
+                except ValueError as exc:
+                    raise ValueError(f"{owner}.{name}: {exc}") from None
+            object.__setattr__(self, name, values)
+        check_int(owner, "response_revolutions", self.response_revolutions, 1)
+        n = self.sweep_options.steps_per_mesh_period
+        per = check_int(
+            owner, "response_samples_per_mesh_period", self.response_samples_per_mesh_period, 2
+        )
+        if n % per:
+            raise ValueError(
+                f"{owner}.response_samples_per_mesh_period = {per} must divide the steps per "
+                f"mesh period ({n})"
+            )
+        detail = check_range(owner, "detail_depth", self.detail_depth, 0.0, lo_open=True)
+        try:
+            Scenario(crack=Crack(depth=detail))  # fits the paper's pinion
+        except ValueError as exc:
+            raise ValueError(f"{owner}.detail_depth: {exc}") from None
 
     @classmethod
     def full(cls) -> ReproduceSettings:

@@ -228,6 +228,24 @@ class ParameterSpec:
     scale: Literal["linear", "log"] = "linear"
     count: int = 0
 
+    def __post_init__(self) -> None:
+        where = f"[design] {self.name}"
+        _text(f"{where} kind", self.kind, ("fixed", "levels", "range"))
+        _text(f"{where}.scale", self.scale, ("linear", "log"))
+        _integer(f"{where}.count", self.count, 0, 100000)
+        values = tuple(_real(f"{where}", v, allow_inf=True) for v in self.values)
+        object.__setattr__(self, "values", values)
+        if self.kind == "fixed" and len(values) != 1:
+            raise ValueError(f"recipe {where}: a fixed value needs exactly one, got {values!r}")
+        if self.kind == "levels" and (not values or len(set(values)) != len(values)):
+            raise ValueError(f"recipe {where} = {list(values)!r}: give distinct levels")
+        if self.kind == "range":
+            low, high = _real(f"{where}.min", self.low), _real(f"{where}.max", self.high)
+            if not low <= high:
+                raise ValueError(f"recipe {where}: min = {low:g} must not exceed max = {high:g}")
+            if self.scale == "log" and low <= 0:
+                raise ValueError(f"recipe {where}: scale = 'log' needs min > 0, got {low:g}")
+
     @property
     def varies(self) -> bool:
         """True unless the dimension is fixed (or a single level)."""
@@ -350,6 +368,22 @@ class Design:
     crack_tooth: int = 0
     crack_grid: bool = False
 
+    def __post_init__(self) -> None:
+        _text("[design].method", self.method, ("grid", "sobol", "lhs"))
+        _integer("[design].points", self.points, 0, 10_000_000)
+        _integer("[design].cracks_per_point", self.cracks_per_point, 0, 1000)
+        _integer("[design].chunk_runs", self.chunk_runs, 1, 100000)
+        _integer("[design.crack].tooth", self.crack_tooth, 0)
+        _boolean("[design].scramble", self.scramble)
+        _boolean("[design].crack_grid", self.crack_grid)
+        for table, specs in (("operating", self.operating), ("crack", self.crack)):
+            for name, spec in specs.items():
+                if not isinstance(spec, ParameterSpec) or spec.name != name:
+                    raise ValueError(
+                        f"recipe [design.{table}].{name} must be the ParameterSpec of {name!r}, "
+                        f"got {spec!r}"
+                    )
+
 
 @dataclass(frozen=True)
 class SensorSettings:
@@ -371,6 +405,12 @@ class SensorSettings:
     coordinate: str = "y1"
     samples_per_mesh_period: int = 32
     noisy_sections: bool = True
+
+    def __post_init__(self) -> None:
+        _text("[sensor].quantity", self.quantity, tuple(_SENSOR_UNITS))
+        _text("[sensor].coordinate", self.coordinate, _DOF_NAMES)
+        _integer("[sensor].samples_per_mesh_period", self.samples_per_mesh_period, 2)
+        _boolean("[sensor].noisy_sections", self.noisy_sections)
 
     @property
     def unit(self) -> str:
@@ -406,6 +446,15 @@ class RecordSettings:
     series_samples_per_mesh_period: int = 8
     features: bool = True
 
+    def __post_init__(self) -> None:
+        # the bounds that need the sensor and the record length: Recipe.__post_init__
+        for key in ("spectrum_revolutions", "series_revolutions"):
+            _integer(f"[record].{key}", getattr(self, key), 1)
+        _integer("[record].series_samples_per_mesh_period", self.series_samples_per_mesh_period, 2)
+        _real("[record].spectrum_max_mesh_harmonic", self.spectrum_max_mesh_harmonic)
+        _text("[record].spectrum_window", self.spectrum_window, _WINDOWS)
+        _boolean("[record].features", self.features)
+
 
 @dataclass(frozen=True)
 class AnalysisSettings:
@@ -428,6 +477,21 @@ class AnalysisSettings:
     zero_one: bool | str = True
     max_period: int = 64
     rel_tol: float = 1e-3
+
+    def __post_init__(self) -> None:
+        for key in ("lyapunov", "zero_one"):
+            value = getattr(self, key)
+            if value != "auto" and not isinstance(value, bool):
+                raise ValueError(
+                    f"recipe [analysis].{key} = {value!r} is not allowed; choose true, false or "
+                    "'auto'"
+                )
+        _integer("[analysis].max_period", self.max_period, 1)
+        rel_tol = _real("[analysis].rel_tol", self.rel_tol)
+        if not 0.0 < rel_tol < 1.0:
+            raise ValueError(
+                f"recipe [analysis].rel_tol = {rel_tol:g} is out of range; allowed (0, 1)"
+            )
 
 
 @dataclass(frozen=True)
@@ -483,6 +547,11 @@ class Recipe:
     mesh: MeshOptions
     integration: IntegrationOptions
     source: dict[str, Any] = field(repr=False, compare=False, default_factory=dict)
+
+    def __post_init__(self) -> None:
+        # the cross-field checks, here so that a recipe built in Python is held to them too
+        _check_consistency(self)
+        _check_crack_fits(self)
 
     # -- the plan ----------------------------------------------------------------------------
     def operating_points(self) -> list[dict[str, float]]:
@@ -774,10 +843,7 @@ def _parse_sensor(data: Any) -> tuple[SensorSettings, ParameterSpec]:
     if snr.kind == "range" and snr.scale == "log":
         raise ValueError("recipe [sensor].snr_db is already logarithmic (dB); use scale = 'linear'")
     rest = {k: v for k, v in table.items() if k != "snr_db"}
-    sensor = _settings(SensorSettings, "sensor", rest)
-    _text("[sensor].quantity", sensor.quantity, tuple(_SENSOR_UNITS))
-    _text("[sensor].coordinate", sensor.coordinate, _DOF_NAMES)
-    _integer("[sensor].samples_per_mesh_period", sensor.samples_per_mesh_period, 2)
+    sensor = _settings(SensorSettings, "sensor", rest)  # its fields checked on construction
     return sensor, snr
 
 
@@ -863,9 +929,7 @@ def recipe_from_dict(data: Mapping[str, Any], *, source: str = "recipe") -> Reci
         integration=scenario.integration,
         source=dict(data),
     )
-    _check_consistency(recipe)
-    _check_crack_fits(recipe)
-    return recipe
+    return recipe  # Recipe.__post_init__ ran the cross-field checks
 
 
 def _check_crack_fits(recipe: Recipe) -> None:
