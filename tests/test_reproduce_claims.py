@@ -352,3 +352,20 @@ def test_reproduce_settings_are_validated_at_construction(change, message):
         dataclasses.replace(ReproduceSettings.reduced(), **change)
     full = ReproduceSettings.full()
     assert dataclasses.replace(full, crack_depths=[0, 1e-3]).crack_depths == (0.0, 1e-3)
+
+
+def test_calibration_candidates_are_validated_at_construction():
+    """DefaultSet(-5 N·m, …) and a SearchSpace with a negative torque were accepted."""
+    from gearfault.reproduce.calibration import DefaultSet, SearchSpace
+
+    with pytest.raises(ValueError, match=r"DefaultSet: Operating.input_torque = -5 N·m"):
+        DefaultSet(-5.0, 0.02, ())
+    held = (("backlash", (("error_amplitude", -1.0),)),)
+    with pytest.raises(ValueError, match=r"DefaultSet: Operating.error_amplitude = -1 m"):
+        DefaultSet(50.0, 0.02, held)
+    with pytest.raises(ValueError, match=r"SearchSpace: Operating.input_torque = -1 N·m"):
+        SearchSpace((-1.0,), (0.02,), ())
+    with pytest.raises(ValueError, match=r"SearchSpace: held\['backlash'\] must give two"):
+        SearchSpace((50.0,), (0.02,), (("backlash", ((1e-5,), ())),))
+    assert DefaultSet.build(50.0, 0.02, {}).deviations() == 0
+    assert len(SearchSpace.default(quick=True).held_grid("backlash")) == 2

@@ -139,6 +139,23 @@ class DefaultSet:
     bearing_damping_ratio: float
     held: tuple[tuple[str, tuple[tuple[str, float], ...]], ...]
 
+    def __post_init__(self) -> None:
+        try:  # the ranges are the operating point's own
+            dataclasses.replace(
+                Operating(),
+                input_torque=self.input_torque,
+                bearing_damping_ratio=self.bearing_damping_ratio,
+            )
+            for sweep, values in self.held:
+                if sweep not in SWEEP_HELD or {f for f, _ in values} - set(SWEEP_HELD[sweep]):
+                    raise ValueError(
+                        f"held[{sweep!r}] = {values!r}; allowed sweeps {tuple(SWEEP_HELD)}, each "
+                        "holding its two fields of SWEEP_HELD"
+                    )
+                dataclasses.replace(Operating(), **dict(values))
+        except ValueError as exc:
+            raise ValueError(f"DefaultSet: {exc}") from None
+
     @classmethod
     def build(
         cls,
@@ -160,9 +177,7 @@ class DefaultSet:
                     f"held[{sweep!r}] has {sorted(unknown)}; the {sweep} sweep holds {fields}"
                 )
             rows.append((sweep, tuple((f, float(given.get(f, KEY_VALUES[f]))) for f in fields)))
-        out = cls(float(input_torque), float(bearing_damping_ratio), tuple(rows))
-        out.operating("backlash", 0.0)  # validates the values
-        return out
+        return cls(float(input_torque), float(bearing_damping_ratio), tuple(rows))
 
     def held_for(self, sweep: str) -> dict[str, float]:
         """The held fields of ``sweep`` and their values [SI]."""
@@ -215,6 +230,24 @@ class SearchSpace:
     input_torque: tuple[float, ...]
     bearing_damping_ratio: tuple[float, ...]
     held: tuple[tuple[str, tuple[tuple[float, ...], tuple[float, ...]]], ...]
+
+    def __post_init__(self) -> None:
+        try:
+            if not self.input_torque or not self.bearing_damping_ratio:
+                raise ValueError("the torque and bearing-damping grids need a value each")
+            for torque, zeta_b in itertools.product(self.input_torque, self.bearing_damping_ratio):
+                dataclasses.replace(Operating(), input_torque=torque, bearing_damping_ratio=zeta_b)
+            for sweep, grids in self.held:
+                if sweep not in SWEEP_HELD or len(grids) != 2 or not all(grids):
+                    raise ValueError(
+                        f"held[{sweep!r}] must give two non-empty grids, for "
+                        f"{SWEEP_HELD.get(sweep, '(an unknown sweep)')}"
+                    )
+                for field_name, grid in zip(SWEEP_HELD[sweep], grids, strict=True):
+                    for value in grid:
+                        dataclasses.replace(Operating(), **{field_name: value})
+        except ValueError as exc:
+            raise ValueError(f"SearchSpace: {exc}") from None
 
     @classmethod
     def default(cls, quick: bool = False) -> SearchSpace:
