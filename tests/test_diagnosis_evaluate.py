@@ -237,6 +237,14 @@ def test_methods_run_on_the_same_splits_and_the_report_lists_them():
     table = format_report(res)
     for name in methods:
         assert f"| {name} |" in table
+    assert "not measured at this SNR" not in table  # clean: nothing to say
+    noisy = format_report({"split": {"20 dB": scores}})
+    note = [line for line in noisy.splitlines() if "not measured at this SNR" in line]
+    assert note == [
+        "sideband threshold and gradient boosting: read the runs' condition indicators "
+        "(`f_*`), to which the split adds no noise — these rows are not measured at this SNR "
+        "(compare on a set generated at that SNR)."
+    ]
 
 
 def raw_points(root: Path) -> pd.DataFrame:

@@ -563,6 +563,11 @@ def _fmt(v: Any, pct: bool = False) -> str:
     return f"{100 * v:.1f} %" if pct else f"{v:.3f}"
 
 
+RUN_FEATURE_METHODS = ("sideband threshold", "gradient boosting")
+"""Baselines that read the runs' ``f_*`` indicators, which :func:`add_measurement_noise` (the
+``noise:`` split) leaves at the dataset's own noise."""
+
+
 def format_report(results: dict[str, Any]) -> str:
     """Markdown tables of :func:`evaluate_methods` output, per split and noise level: the scores,
     the cracked runs found per crack depth and the point and section confusion matrices."""
@@ -604,6 +609,13 @@ def format_report(results: dict[str, Any]) -> str:
                     f"{_fmt(m['chaos_recognition'], True)} |"
                 )
             lines.append("\nCounts and 95 % Wilson intervals — " + " · ".join(intervals))
+            unnoised = [name for name in by_method if name in RUN_FEATURE_METHODS]
+            if snr != "clean" and unnoised:
+                lines.append(
+                    f"\n{' and '.join(unnoised)}: read the runs' condition indicators (`f_*`), "
+                    "to which the split adds no noise — these rows are not measured at this SNR "
+                    "(compare on a set generated at that SNR)."
+                )
             lines.extend(_depth_table(by_method))
             lines.extend(_confusion_table(by_method))
     return "\n".join(lines) + "\n"
