@@ -337,3 +337,28 @@ def test_section_model_refuses_recording_flags(
             f"gearfault: error: {flags[0]} applies to --recordings (window features); a "
             "dataset's sections need no windows or revolutions\n"
         )
+
+
+def test_the_gate_also_bars_the_section_calls(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A model whose section-fault share was raised to 0.5 keeps every point label, so the point
+    bar passed it (0.9484) while it found 48 instead of 76 of the 78 deep cracks."""
+    from gearfault.diagnosis.modelfile import save_model
+
+    committed = load_model(ROOT / "models" / "reference-hdbscan")
+    est = committed.estimator
+    est.section_fault_share_ = 0.5
+    broken = tmp_path / "broken"
+    save_model(broken, est, input_spec=committed.input, card=committed.card)
+    argv = ["evaluate", "--model", str(broken), "--data", str(HELDOUT), "--min-macro-f1", "0.938"]
+    assert main(argv) == 0  # the point bar of .ci/run alone lets it through
+    out = capsys.readouterr().out
+    assert "HDBSCAN point macro F1 (lowest over parts): 0.9484" in out
+    section = float(out.split("HDBSCAN section macro F1 (lowest over parts): ")[1].split()[0])
+    assert section < 0.85  # 0.9474 for the committed model
+    assert main([*argv, "--min-section-macro-f1", "0.937"]) == 1
+    err = capsys.readouterr().err
+    assert f"HDBSCAN section macro F1 {section:.4f} is below the bar 0.9370" in err
+    assert main(["evaluate", "--model", str(ROOT / "models" / "reference-hdbscan"),
+                 "--data", str(HELDOUT), "--min-section-macro-f1", "0.937"]) == 0  # fmt: skip

@@ -1,4 +1,5 @@
-"""``gearfault evaluate``: score a model on a dataset; exit 1 under ``--min-macro-f1``.
+"""``gearfault evaluate``: score a model on a dataset; exit 1 under ``--min-macro-f1`` or
+``--min-section-macro-f1``.
 
 ``--split heldout`` (default) scores the model as it is on ``--data`` (a set it was not trained
 on).  The other splits refit the model's hyper-parameters on part of ``--data`` and score the
@@ -15,7 +16,10 @@ import argparse
 from gearfault.cli.common import check_outputs, refuse_overwriting_inputs
 
 NAME = "evaluate"
-HELP = "score a model on a dataset (held out, or refit on splits); fail under --min-macro-f1"
+HELP = (
+    "score a model on a dataset (held out, or refit on splits); fail under --min-macro-f1 or "
+    "--min-section-macro-f1"
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -35,6 +39,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--min-macro-f1", type=float, metavar="X", help="exit 1 when the point macro F1 is below X"
+    )
+    parser.add_argument(
+        "--min-section-macro-f1",
+        type=float,
+        metavar="X",
+        help="exit 1 when the section (healthy / faulty / chaotic) macro F1 is below X",
     )
     parser.add_argument("--json", metavar="FILE", help="write every metric as JSON")
 
@@ -64,8 +74,12 @@ def run(args: argparse.Namespace) -> int:
     from gearfault.diagnosis.modelfile import load_model, model_paths
     from gearfault.fileio import atomic_write_text
 
-    if args.min_macro_f1 is not None and not 0.0 <= args.min_macro_f1 <= 1.0:
-        raise ValueError(f"--min-macro-f1 = {args.min_macro_f1:g} is out of range; allowed [0, 1]")
+    for flag, bar in (
+        ("--min-macro-f1", args.min_macro_f1),
+        ("--min-section-macro-f1", args.min_section_macro_f1),
+    ):
+        if bar is not None and not 0.0 <= bar <= 1.0:
+            raise ValueError(f"{flag} = {bar:g} is out of range; allowed [0, 1]")
     inputs = [*model_paths(args.model), args.data, *([args.train_data] if args.train_data else [])]
     refuse_overwriting_inputs(args, ("json",), inputs)
     model = load_model(args.model)
@@ -120,17 +134,21 @@ def run(args: argparse.Namespace) -> int:
     print(format_report(results), end="")
     if args.json:
         atomic_write_text(args.json, json.dumps(results, indent=2, default=float) + "\n")
-    worst = min(
-        by_method[name]["points"]["macro_f1"]
-        for by_snr in results.values()
-        for by_method in by_snr.values()
-    )
-    print(f"{name} point macro F1 (lowest over parts): {worst:.4f}")
-    if args.min_macro_f1 is not None and worst < args.min_macro_f1:
-        print(
-            f"gearfault: {name} point macro F1 {worst:.4f} is below the bar "
-            f"{args.min_macro_f1:.4f}",
-            file=sys.stderr,
+    below = False
+    for level, what, bar in (
+        ("points", "point", args.min_macro_f1),
+        ("sections", "section", args.min_section_macro_f1),
+    ):
+        worst = min(
+            by_method[name][level]["macro_f1"]
+            for by_snr in results.values()
+            for by_method in by_snr.values()
         )
-        return 1
-    return 0
+        print(f"{name} {what} macro F1 (lowest over parts): {worst:.4f}")
+        if bar is not None and worst < bar:
+            print(
+                f"gearfault: {name} {what} macro F1 {worst:.4f} is below the bar {bar:.4f}",
+                file=sys.stderr,
+            )
+            below = True
+    return 1 if below else 0
