@@ -399,7 +399,7 @@ def test_the_training_data_is_not_scored_as_held_out(tmp_path, capsys):
     assert main(["evaluate", "--model", str(MODEL), "--data", reference]) == 0
     printed = capsys.readouterr().out
     assert "these are in-sample scores, not held-out ones" in printed
-    assert "#### in-sample reference (training recipe) — clean" in printed
+    assert "#### in-sample reference (training runs) — clean" in printed
     assert "held-out reference" not in printed
 
 
@@ -411,3 +411,36 @@ def test_training_on_revolution_sections_is_refused_with_the_reason(tmp_path, ca
     message = _one_line_error(capsys, code)
     assert "--section revolution: a revolution section cannot show a crack" in message
     assert "training balanced accuracy 0.545" in message and message.endswith("mesh sections")
+
+
+def test_the_training_runs_under_another_recipe_name_are_still_in_sample(tmp_path, capsys):
+    """The in-sample check compared recipe digests only: the reference set regenerated under
+    another name and chunking (same runs, same points) was scored as held-out, F1 0.9176, and
+    accepted by ``train --heldout`` (a helper's audit). Sections are compared now."""
+    import json
+    import shutil
+
+    from gearfault.diagnosis.evaluate import load_sections
+    from gearfault.diagnosis.modelfile import load_model
+
+    renamed = tmp_path / "renamed"
+    shutil.copytree(ROOT / "datasets" / "reference", renamed)
+    manifest = json.loads((renamed / "manifest.json").read_text())
+    manifest["name"], manifest["recipe_sha256"] = "renamed", "0" * 64
+    (renamed / "manifest.json").write_text(json.dumps(manifest))
+    code = main(["train", "--data", str(ROOT / "datasets" / "reference"), "--method", "dbscan",
+                 "--out", str(tmp_path / "m"), "--heldout", str(renamed)])  # fmt: skip
+    assert _one_line_error(capsys, code).endswith(
+        f"--heldout {renamed}: 256 of its 256 sections are sections of --data "
+        f"{ROOT / 'datasets' / 'reference'} (the same runs); a held-out set shares no run with "
+        "training"
+    )
+    assert main(["evaluate", "--model", str(MODEL), "--data", str(renamed)]) == 0
+    printed = capsys.readouterr().out
+    assert "#### in-sample renamed (training runs) — clean" in printed
+    # part of the training runs: counted, and said
+    card = load_model(MODEL).card["training_data"]["section_sha256_16"]
+    reference = load_sections(ROOT / "datasets" / "reference")
+    part = reference.subset(reference.run_ids[:100])
+    assert part.shared_sections(card) == 100
+    assert load_sections(ROOT / "datasets" / "heldout_operating").shared_sections(card) == 0

@@ -106,12 +106,24 @@ def run(args: argparse.Namespace) -> int:
         fitted.estimator = model.estimator
         trained_on = model.card.get("training_data") or {}
         own = bool(data.fingerprint) and data.fingerprint == trained_on.get("dataset_recipe_sha256")
-        if own:  # the same recipe makes the same runs: this is no held-out score
+        trained_sections = trained_on.get("section_sha256_16")
+        shared = data.shared_sections(trained_sections) if isinstance(trained_sections, list) else 0
+        total = len(data.run_ids)
+        if own or shared == total or data.digest() == trained_on.get("points_sha256"):
+            # the same runs: this is no held-out score, whatever the recipe is called
             print(
-                f"note: {args.data} comes from the recipe the model was trained on (recipe "
-                f"SHA-256 {data.fingerprint[:12]}…): these are in-sample scores, not held-out ones"
+                f"note: {args.data} holds the runs the model was trained on (recipe SHA-256 "
+                f"{data.fingerprint[:12]}…): these are in-sample scores, not held-out ones"
             )
-        title = f"in-sample {data.name} (training recipe)" if own else f"held-out {data.name}"
+            title = f"in-sample {data.name} (training runs)"
+        elif shared:
+            print(
+                f"note: {shared} of the {total} sections of {args.data} are sections the model "
+                "was trained on: these scores are partly in-sample"
+            )
+            title = f"partly in-sample {data.name} ({shared} of {total} sections trained on)"
+        else:
+            title = f"held-out {data.name}"
         results = {title: {"clean": {name: score_predictions(data, fitted.predict(data))}}}
         if args.baselines:
             if not args.train_data:

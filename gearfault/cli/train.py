@@ -209,6 +209,13 @@ def run(args: argparse.Namespace) -> int:
                     f"{data.fingerprint[:12]}…), so it holds the training runs; a held-out set "
                     "shares no run with training"
                 )
+            shared = test.shared_sections(data.section_digests())
+            if shared:
+                raise ValueError(
+                    f"--heldout {held}: {shared} of its {len(test.run_ids)} sections are "
+                    f"sections of --data {args.data} (the same runs); a held-out set shares no "
+                    "run with training"
+                )
             heldout_sets.append(test)
         est = _estimator(args, strobes_per_revolution=data.strobes_per_revolution)
         labels = None if args.healthy_only else data.y
@@ -217,6 +224,7 @@ def run(args: argparse.Namespace) -> int:
             "path": str(args.data),
             "dataset_recipe_sha256": data.fingerprint,
             "points_sha256": data.digest(),
+            "section_sha256_16": sorted(data.section_digests()),  # which runs were trained on
             "n_points": int(data.X.shape[0]),
             "n_sections": int(np.unique(data.groups).size),
             "labels_used": not args.healthy_only,

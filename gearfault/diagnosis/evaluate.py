@@ -129,6 +129,27 @@ class SectionData:
             name=name or self.name,
         )
 
+    def section_digests(self) -> list[str]:
+        """The first 16 hex digits of the SHA-256 of each section's points, in run order.
+
+        A run's section is the same bytes in whatever dataset holds it (the simulation and
+        its noise depend on the run's own seed only), so two datasets share a run exactly
+        when they share a digest — whatever their recipes' names or chunking.
+        """
+        import hashlib
+
+        out = []
+        for run in self.run_ids:
+            rows = np.ascontiguousarray(self.X[self.groups == run], dtype=np.float64)
+            out.append(hashlib.sha256(rows.tobytes()).hexdigest()[:16])
+        return out
+
+    def shared_sections(self, digests: Sequence[str]) -> int:
+        """How many of this data's sections are among ``digests`` (e.g. a model's training
+        sections, :meth:`section_digests`)."""
+        known = set(digests)
+        return sum(d in known for d in self.section_digests())
+
     def digest(self) -> str:
         """SHA-256 of the points, labels and run ids (the training-data checksum)."""
         import hashlib

@@ -965,7 +965,8 @@ def evaluation_section(root: Path) -> Section:
         b.parts.insert(
             0,
             "<p>Scores on data the classifiers did not see in training (no shared run), "
-            "except where a heading says in-sample (a set made by the training recipe). "
+            "except where a heading says in-sample or partly in-sample (sets holding training "
+            "runs). "
             "Points: periodic / fault / chaotic; sections: healthy / faulty / chaotic; "
             "ARI: adjusted Rand index against the physical labels; false alarms: healthy "
             "regular runs called faulty; baselines (k-means, a sideband threshold, gradient "
