@@ -451,3 +451,27 @@ def test_recipe_parts_built_in_python_are_validated_as_the_parser_does() -> None
     with pytest.raises(ValueError, match=r"\[record\]\.spectrum_revolutions = 999 is out of range"):
         dataclasses.replace(recipe, record=RecordSettings(spectrum_revolutions=999))
     assert dataclasses.replace(recipe, record=RecordSettings(spectrum_revolutions=revs)).record
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known design flaw (docs/notes/diagnosis.md, Session 11): the cracks of point p come "
+    "from another scrambled Sobol' sequence's point p, and independently scrambled Sobol' "
+    "sequences are dependent index by index, so crack depth is rank-correlated with speed "
+    "(+0.79 in datasets/reference); the fix changes every committed dataset",
+)
+@pytest.mark.parametrize(
+    "recipe", ["reference", "heldout_operating", "heldout_depth", "heldout_noise"]
+)
+def test_crack_draws_are_independent_of_the_operating_point(recipe: str) -> None:
+    from scipy.stats import spearmanr
+
+    root = Path(__file__).resolve().parents[1]
+    plan = load_recipe(root / "datasets" / f"{recipe}.toml").plan()
+    cracked = [r for r in plan if r.crack is not None]
+    depth = [r.crack.depth for r in cracked]  # type: ignore[union-attr]
+    for name in ("speed", "backlash", "error_amplitude", "input_torque"):
+        values = [getattr(r.operating, name) for r in cracked]
+        if len(set(values)) > 1:
+            rho = spearmanr(values, depth).statistic
+            assert abs(rho) < 0.3, f"{recipe}: Spearman(depth, {name}) = {rho:+.2f}"
