@@ -8,13 +8,14 @@ on POSIX and Windows).  A crash leaves either the old file or the new one, never
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import gzip
 import hashlib
 import os
 import shutil
 import tempfile
 import zipfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 __all__ = [
@@ -27,19 +28,17 @@ __all__ = [
 ]
 
 
-@contextlib.contextmanager
-def atomic_path(destination: str | os.PathLike[str], suffix: str | None = None) -> Iterator[Path]:
-    """Yield a temporary path next to ``destination``; rename it over ``destination`` on success.
+@dataclasses.dataclass(frozen=True)
+class _Pending:
+    """A finished temporary file and where it goes (``special``: copied into a device)."""
 
-    The temporary file keeps ``destination``'s suffix (or ``suffix``), so libraries that choose
-    a format from the extension (``numpy.savez``, ``matplotlib``) behave.  On an exception the
-    temporary file is removed and ``destination`` is untouched.
+    tmp: Path
+    dest: Path
+    special: bool
 
-    A destination that exists and is no regular file (``/dev/null``, a named pipe, a
-    terminal) is not renamed over: the finished temporary file, kept in the system's
-    temporary directory, is copied into it, so ``--out /dev/null`` discards the output and
-    leaves the device a device.
-    """
+
+def _temporary_for(destination: str | os.PathLike[str], suffix: str | None) -> _Pending:
+    """A temporary file next to ``destination`` (in the system's temp dir for a device)."""
     dest = Path(destination)
     if dest.is_dir():
         raise IsADirectoryError(f"cannot write {str(dest)!r}: it is a directory")
@@ -58,22 +57,52 @@ def atomic_path(destination: str | os.PathLike[str], suffix: str | None = None) 
         error.errno = exc.errno
         raise error from exc
     os.close(fd)
-    tmp = Path(tmp_name)
-    try:
-        yield tmp
-        with open(tmp, "rb+") as fh:
-            fh.flush()
-            os.fsync(fh.fileno())
-        if special:
-            with open(tmp, "rb") as finished, open(dest, "wb") as stream:
-                shutil.copyfileobj(finished, stream)
-            tmp.unlink()
-        else:
-            os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual file mode
-            os.replace(tmp, dest)
-    except BaseException:
+    return _Pending(Path(tmp_name), dest, special)
+
+
+def _finish(pending: _Pending) -> None:
+    """Flush the temporary file to disk; a device receives its copy now."""
+    with open(pending.tmp, "rb+") as fh:
+        fh.flush()
+        os.fsync(fh.fileno())
+    if pending.special:
+        with open(pending.tmp, "rb") as finished, open(pending.dest, "wb") as stream:
+            shutil.copyfileobj(finished, stream)
+        pending.tmp.unlink()
+
+
+def _rename(pending: _Pending) -> None:
+    if not pending.special:
+        os.chmod(pending.tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
+        os.replace(pending.tmp, pending.dest)
+
+
+def _discard(pendings: Sequence[_Pending]) -> None:
+    for pending in pendings:
         with contextlib.suppress(FileNotFoundError):
-            tmp.unlink()
+            pending.tmp.unlink()
+
+
+@contextlib.contextmanager
+def atomic_path(destination: str | os.PathLike[str], suffix: str | None = None) -> Iterator[Path]:
+    """Yield a temporary path next to ``destination``; rename it over ``destination`` on success.
+
+    The temporary file keeps ``destination``'s suffix (or ``suffix``), so libraries that choose
+    a format from the extension (``numpy.savez``, ``matplotlib``) behave.  On an exception the
+    temporary file is removed and ``destination`` is untouched.
+
+    A destination that exists and is no regular file (``/dev/null``, a named pipe, a
+    terminal) is not renamed over: the finished temporary file, kept in the system's
+    temporary directory, is copied into it, so ``--out /dev/null`` discards the output and
+    leaves the device a device.
+    """
+    pending = _temporary_for(destination, suffix)
+    try:
+        yield pending.tmp
+        _finish(pending)
+        _rename(pending)
+    except BaseException:
+        _discard([pending])
         raise
 
 
@@ -81,17 +110,28 @@ def atomic_path(destination: str | os.PathLike[str], suffix: str | None = None) 
 def atomic_paths(*destinations: str | os.PathLike[str]) -> Iterator[list[Path]]:
     """Temporary paths for files that belong together (a table and its copy in another format).
 
-    As :func:`atomic_path` for each; on success the old regular files among the destinations
-    are removed first and the new ones renamed after, so a kill in between leaves some of the
-    new files or none, never a new file beside an old one of another run.  On an exception
-    every destination is untouched.
+    As :func:`atomic_path` for each.  On success every temporary file is first flushed to
+    disk (and a device destination receives its copy); only then are the old regular files
+    among the destinations removed and the new ones renamed in, so a kill in between leaves
+    some of the new files or none, never a new file beside an old one of another run.  An
+    exception before that point (in the writer, a full disk, a failing device) leaves every
+    regular destination as it was.
     """
-    with contextlib.ExitStack() as stack:
-        temps = [stack.enter_context(atomic_path(d)) for d in destinations]
-        yield temps
-        for dest in map(Path, destinations):
-            if dest.is_file():
-                dest.unlink()
+    pendings: list[_Pending] = []
+    try:
+        for destination in destinations:
+            pendings.append(_temporary_for(destination, None))
+        yield [p.tmp for p in pendings]
+        for pending in pendings:
+            _finish(pending)
+        for pending in pendings:
+            if not pending.special and pending.dest.is_file():
+                pending.dest.unlink()
+        for pending in pendings:
+            _rename(pending)
+    except BaseException:
+        _discard(pendings)
+        raise
 
 
 def _umask() -> int:

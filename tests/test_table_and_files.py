@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -157,3 +158,20 @@ def test_files_written_together_are_never_mixed_with_an_earlier_set(tmp_path, mo
         raise ValueError("the writer failed")
     assert (a.read_text(), b.read_text()) == ("newer a", "newer b")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.csv", "x.npz"]
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+def test_a_pair_whose_second_write_fails_on_the_device_keeps_the_first_old_file(tmp_path):
+    """The old files were removed before the writes were flushed: with ``runs.csv`` a link to
+    /dev/full the copy failed (ENOSPC) after the old ``sweep.npz`` was gone — neither old
+    nor new was left (a helper's review)."""
+    from gearfault.fileio import atomic_paths
+
+    npz, csv = tmp_path / "sweep.npz", tmp_path / "runs.csv"
+    npz.write_text("OLD npz")
+    csv.symlink_to("/dev/full")
+    with pytest.raises(OSError, match="No space left"), atomic_paths(npz, csv) as (a, b):
+        a.write_text("NEW npz")
+        b.write_text("NEW csv")
+    assert npz.read_text() == "OLD npz"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["runs.csv", "sweep.npz"]
