@@ -475,3 +475,41 @@ def test_crack_draws_are_independent_of_the_operating_point(recipe: str) -> None
         if len(set(values)) > 1:
             rho = spearmanr(values, depth).statistic
             assert abs(rho) < 0.3, f"{recipe}: Spearman(depth, {name}) = {rho:+.2f}"
+
+
+def test_recipe_values_built_in_python_are_range_checked_and_big_crack_grids_allowed() -> None:
+    """A helper's review: with the checks only in the parser, a recipe built in Python took a
+    speed of inf or −5 rad/s, an SNR of −200 dB and a crack of −1 mm (each failing only in
+    ``plan()``, or not at all); and the new cap of 1000 refused a 1001-depth crack grid."""
+    import dataclasses
+
+    from gearfault.simulator.recipe import NOISE_DIMENSION, ParameterSpec
+
+    recipe = recipe_from_dict(copy.deepcopy(BASE))
+    design = recipe.design
+
+    def with_operating(name: str, spec: ParameterSpec) -> object:
+        return dataclasses.replace(
+            recipe, design=dataclasses.replace(design, operating={**design.operating, name: spec})
+        )
+
+    with pytest.raises(ValueError, match=r"recipe \[design\] speed = inf must be a finite"):
+        with_operating("speed", ParameterSpec("speed", "fixed", (math.inf,)))
+    with pytest.raises(ValueError, match=r"\[design.operating\].speed: Operating.speed = -5"):
+        with_operating("speed", ParameterSpec("speed", "range", (), -5.0, 10.0))
+    with pytest.raises(ValueError, match=r"snr_db = -200 dB is out of range"):
+        with_operating(
+            NOISE_DIMENSION, ParameterSpec(NOISE_DIMENSION, "levels", (math.inf, -200.0))
+        )
+    depth = ParameterSpec("depth", "levels", (-1e-3, 1e-3))
+    with pytest.raises(ValueError, match=r"\[design.crack\].depth = -0.001 m is out of range"):
+        dataclasses.replace(
+            recipe, design=dataclasses.replace(design, crack={**design.crack, "depth": depth})
+        )
+    grid = copy.deepcopy(BASE)
+    grid["design"] = {
+        "method": "grid",
+        "operating": {"speed": 1000.0},
+        "crack": {"depth": {"min": 1e-4, "max": 2e-3, "count": 1001}},
+    }
+    assert recipe_from_dict(grid).design.cracks_per_point == 1001

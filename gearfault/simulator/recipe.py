@@ -233,7 +233,8 @@ class ParameterSpec:
         _text(f"{where} kind", self.kind, ("fixed", "levels", "range"))
         _text(f"{where}.scale", self.scale, ("linear", "log"))
         _integer(f"{where}.count", self.count, 0, 100000)
-        values = tuple(_real(f"{where}", v, allow_inf=True) for v in self.values)
+        noise = self.name == NOISE_DIMENSION  # only an SNR may be inf (no noise)
+        values = tuple(_real(f"{where}", v, allow_inf=noise) for v in self.values)
         object.__setattr__(self, "values", values)
         if self.kind == "fixed" and len(values) != 1:
             raise ValueError(f"recipe {where}: a fixed value needs exactly one, got {values!r}")
@@ -371,7 +372,10 @@ class Design:
     def __post_init__(self) -> None:
         _text("[design].method", self.method, ("grid", "sobol", "lhs"))
         _integer("[design].points", self.points, 0, 10_000_000)
-        _integer("[design].cracks_per_point", self.cracks_per_point, 0, 1000)
+        # a crack grid's count is the product of its grids (the 1000 cap is the parser's, on
+        # a cracks_per_point the user gives)
+        grid = self.crack_grid or self.method == "grid"
+        _integer("[design].cracks_per_point", self.cracks_per_point, 0, None if grid else 1000)
         _integer("[design].chunk_runs", self.chunk_runs, 1, 100000)
         _integer("[design.crack].tooth", self.crack_tooth, 0)
         _boolean("[design].scramble", self.scramble)
@@ -549,7 +553,9 @@ class Recipe:
     source: dict[str, Any] = field(repr=False, compare=False, default_factory=dict)
 
     def __post_init__(self) -> None:
-        # the cross-field checks, here so that a recipe built in Python is held to them too
+        # the value and cross-field checks, here so that a recipe built in Python is held to
+        # them too
+        _check_design_values(self.design)
         _check_consistency(self)
         _check_crack_fits(self)
 
@@ -810,6 +816,26 @@ def _parse_design(data: Any) -> Design:
 
 def _spec_extremes(spec: ParameterSpec) -> tuple[float, ...]:
     return spec.values if spec.kind != "range" else (spec.low, spec.high)
+
+
+def _check_design_values(design: Design) -> None:
+    """Every operating, noise and crack value of the design in its allowed range."""
+    missing = sorted({*OPERATING_DIMENSIONS, NOISE_DIMENSION} - set(design.operating))
+    if missing:
+        raise ValueError(f"recipe [design.operating] lacks {missing}")
+    for dim, spec in design.operating.items():
+        if dim == NOISE_DIMENSION:
+            for v in _spec_extremes(spec):
+                if not v > -50.0:
+                    raise ValueError(
+                        f"recipe [sensor].snr_db = {v:g} dB is out of range; allowed (-50, inf]"
+                    )
+        else:
+            _check_operating_values(spec, f"[design.operating].{dim}")
+    for dim, spec in design.crack.items():
+        _check_crack_values(
+            spec, f"[design.crack].{dim}", needs_positive=design.cracks_per_point > 0
+        )
 
 
 def _check_operating_values(spec: ParameterSpec, where: str) -> None:
