@@ -358,11 +358,23 @@ def test_calibration_candidates_are_validated_at_construction():
     """DefaultSet(-5 N·m, …) and a SearchSpace with a negative torque were accepted."""
     from gearfault.reproduce.calibration import DefaultSet, SearchSpace
 
+    good = DefaultSet.build(50.0, 0.02, {})
     with pytest.raises(ValueError, match=r"DefaultSet: Operating.input_torque = -5 N·m"):
-        DefaultSet(-5.0, 0.02, ())
-    held = (("backlash", (("error_amplitude", -1.0),)),)
+        DefaultSet(-5.0, 0.02, good.held)
+    bad_value = tuple(
+        (sweep, (("error_amplitude", -1.0), values[1])) if sweep == "backlash" else (sweep, values)
+        for sweep, values in good.held
+    )
     with pytest.raises(ValueError, match=r"DefaultSet: Operating.error_amplitude = -1 m"):
-        DefaultSet(50.0, 0.02, held)
+        DefaultSet(50.0, 0.02, bad_value)
+    # incomplete or repeated: each sweep once, each with exactly its two fields (a review)
+    with pytest.raises(ValueError, match=r"held names the sweeps \[\]; give each of"):
+        DefaultSet(50.0, 0.02, ())
+    with pytest.raises(ValueError, match=r"held names the sweeps \['backlash', 'backlash'"):
+        DefaultSet(50.0, 0.02, (good.held[0], good.held[0], good.held[2]))
+    one_field = ((good.held[0][0], good.held[0][1][:1]), *good.held[1:])
+    with pytest.raises(ValueError, match=r"held\['backlash'\] gives \['error_amplitude'\]"):
+        DefaultSet(50.0, 0.02, one_field)
     with pytest.raises(ValueError, match=r"SearchSpace: Operating.input_torque = -1 N·m"):
         SearchSpace((-1.0,), (0.02,), ())
     with pytest.raises(ValueError, match=r"SearchSpace: held\['backlash'\] must give two"):

@@ -146,11 +146,18 @@ class DefaultSet:
                 input_torque=self.input_torque,
                 bearing_damping_ratio=self.bearing_damping_ratio,
             )
+            sweeps = [sweep for sweep, _ in self.held]
+            if sorted(sweeps) != sorted(SWEEP_HELD):
+                raise ValueError(
+                    f"held names the sweeps {sweeps}; give each of {tuple(SWEEP_HELD)} once "
+                    "(DefaultSet.build fills the missing ones with the key values)"
+                )
             for sweep, values in self.held:
-                if sweep not in SWEEP_HELD or {f for f, _ in values} - set(SWEEP_HELD[sweep]):
+                fields = [f for f, _ in values]
+                if sorted(fields) != sorted(SWEEP_HELD[sweep]):
                     raise ValueError(
-                        f"held[{sweep!r}] = {values!r}; allowed sweeps {tuple(SWEEP_HELD)}, each "
-                        "holding its two fields of SWEEP_HELD"
+                        f"held[{sweep!r}] gives {fields}; the {sweep} sweep holds exactly "
+                        f"{SWEEP_HELD[sweep]}, each once"
                     )
                 dataclasses.replace(Operating(), **dict(values))
         except ValueError as exc:
