@@ -431,9 +431,9 @@ def test_the_training_runs_under_another_recipe_name_are_still_in_sample(tmp_pat
     code = main(["train", "--data", str(ROOT / "datasets" / "reference"), "--method", "dbscan",
                  "--out", str(tmp_path / "m"), "--heldout", str(renamed)])  # fmt: skip
     assert _one_line_error(capsys, code).endswith(
-        f"--heldout {renamed}: 256 of its 256 sections are sections of --data "
-        f"{ROOT / 'datasets' / 'reference'} (the same runs); a held-out set shares no run with "
-        "training"
+        f"--heldout {renamed}: all 256 of its sections are sections of --data "
+        f"{ROOT / 'datasets' / 'reference'} (the training runs); a held-out set shares no run "
+        "with training"
     )
     assert main(["evaluate", "--model", str(MODEL), "--data", str(renamed)]) == 0
     printed = capsys.readouterr().out
@@ -444,3 +444,27 @@ def test_the_training_runs_under_another_recipe_name_are_still_in_sample(tmp_pat
     part = reference.subset(reference.run_ids[:100])
     assert part.shared_sections(card) == 100
     assert load_sections(ROOT / "datasets" / "heldout_operating").shared_sections(card) == 0
+
+
+def test_noise_free_twins_shared_by_two_sets_are_noted_not_refused(tmp_path, capsys):
+    """Noise-free runs are deterministic: two grid sets at one operating point with other seeds
+    and other cracks hold the same healthy twin. ``train --heldout`` refused that set ("the
+    same runs"); it is partly in-sample, and said so (a helper's review)."""
+    from gearfault.simulator.dataset import generate_dataset
+    from gearfault.simulator.recipe import recipe_from_dict
+
+    for seed, depth, name in ((1, 2e-3, "train"), (2, 1e-3, "held")):
+        recipe = recipe_from_dict({
+            "name": name, "seed": seed,
+            "design": {"method": "grid", "operating": {"speed": 1000.0},
+                       "crack": {"depth": [depth]}},
+            "record": {"spectrum_revolutions": 2, "series_revolutions": 1},
+            "integration": {"transient_revolutions": 5, "record_revolutions": 6},
+        })  # fmt: skip
+        generate_dataset(recipe, tmp_path / name, backend="sequential", progress=False)
+    code = main(["train", "--data", str(tmp_path / "train"), "--method", "dbscan",
+                 "--heldout", str(tmp_path / "held"), "--out", str(tmp_path / "m")])  # fmt: skip
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "1 of its 2 sections are identical to sections of --data" in out
+    assert "its scores are partly in-sample" in out

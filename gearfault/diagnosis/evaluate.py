@@ -133,8 +133,10 @@ class SectionData:
         """The first 16 hex digits of the SHA-256 of each section's points, in run order.
 
         A run's section is the same bytes in whatever dataset holds it (the simulation and
-        its noise depend on the run's own seed only), so two datasets share a run exactly
-        when they share a digest — whatever their recipes' names or chunking.
+        its noise depend on the run's own seed only), so two datasets share a run when they
+        share a digest — whatever their recipes' names or chunking.  Noise-free runs are
+        deterministic: a healthy twin at an operating point two noise-free sets both hold is
+        the same section in both (the same run, physically), whatever their seeds.
         """
         import hashlib
 

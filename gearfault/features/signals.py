@@ -321,8 +321,8 @@ class _TimeCheck:
         if bad_value.size:
             row = int(rows[bad_value[0]])
             raise ValueError(
-                f"{self.path}: time column {self.name!r} holds {column.iloc[bad_value[0]]!r} "
-                f"(data row {row}), not a finite time"
+                f"{self.path}: time column {self.name!r} has a missing, non-numeric or "
+                f"non-finite value at data row {row}"
             )
         joined = values if self.last is None else np.concatenate(([self.last], values))
         steps = np.diff(joined)
