@@ -308,10 +308,8 @@ def test_plots_carry_units_and_colour_states(tmp_path):
         plot_bifurcation(res, None, layout="grid")  # type: ignore[arg-type]
 
 
-@pytest.mark.parametrize(("dof", "symbol"), [("y1", "y₁"), ("z1", "z₁"), ("x", "x")])
-def test_waterfall_figures_name_the_coordinate_of_the_spectra(tmp_path, dof, symbol):
-    """Both waterfall figures said "y₁" whatever ``dof`` the spectra were computed of."""
-    from gearfault.reproduce.figures import plot_waterfall as plot_figure7
+def _short_waterfall(crack_depths: tuple[float, ...], dof: str = "y1") -> WaterfallResult:
+    """Two speeds, 9000 and 10 000 r/min, on a constant stiffness (one table per depth)."""
     from gearfault.simulator.sweep import waterfall
 
     sc = Scenario(
@@ -319,15 +317,23 @@ def test_waterfall_figures_name_the_coordinate_of_the_spectra(tmp_path, dof, sym
         integration=IntegrationOptions(transient_revolutions=5, record_revolutions=6),
     )
     table = StiffnessTable.constant(5.9e8, 21)
-    res = waterfall(
+    return waterfall(
         np.array([9000.0, 10000.0]) * 2 * math.pi / 60,
-        crack_depths=(0.0,),
+        crack_depths=crack_depths,
         scenario=sc,
-        stiffness_tables={0.0: table},
+        stiffness_tables=dict.fromkeys(crack_depths, table),
         dof=dof,
         backend="sequential",
         progress=False,
     )
+
+
+@pytest.mark.parametrize(("dof", "symbol"), [("y1", "y₁"), ("z1", "z₁"), ("x", "x")])
+def test_waterfall_figures_name_the_coordinate_of_the_spectra(tmp_path, dof, symbol):
+    """Both waterfall figures said "y₁" whatever ``dof`` the spectra were computed of."""
+    from gearfault.reproduce.figures import plot_waterfall as plot_figure7
+
+    res = _short_waterfall((0.0,), dof=dof)
     for style in ("offset", "3d"):
         fig = plot_waterfall(res, tmp_path / f"w_{style}.png", style=style, max_frequency=8000.0)
         labels = [ax.get_ylabel() for ax in fig.get_axes()]
@@ -339,21 +345,7 @@ def test_waterfall_figures_name_the_coordinate_of_the_spectra(tmp_path, dof, sym
 
 
 def test_waterfall_plot_offset_style(tmp_path):
-    from gearfault.simulator.sweep import waterfall
-
-    sc = Scenario(
-        operating=op(),
-        integration=IntegrationOptions(transient_revolutions=5, record_revolutions=6),
-    )
-    table = StiffnessTable.constant(5.9e8, 21)
-    res = waterfall(
-        np.array([9000.0, 10000.0]) * 2 * math.pi / 60,
-        crack_depths=(0.0, 3e-3),
-        scenario=sc,
-        stiffness_tables={0.0: table, 3e-3: table},
-        backend="sequential",
-        progress=False,
-    )
+    res = _short_waterfall((0.0, 3e-3))
     fig = plot_waterfall(res, tmp_path / "w.png", style="offset", max_frequency=8000.0)
     axes = fig.get_axes()
     assert axes[0].get_xlabel() == "frequency [kHz]"
