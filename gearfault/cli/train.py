@@ -193,6 +193,7 @@ def run(args: argparse.Namespace) -> int:
             "coordinates": list(data.coordinates),
             "strobes_per_revolution": data.strobes_per_revolution,
         }
+        trained_sections = data.section_digests()
         heldout_sets = []  # read and checked before the fit: a damaged one costs no fitting time
         for held in args.heldout:
             test = load_sections(held, args.section)
@@ -209,7 +210,7 @@ def run(args: argparse.Namespace) -> int:
                     f"{data.fingerprint[:12]}…), so it holds the training runs; a held-out set "
                     "shares no run with training"
                 )
-            shared = test.shared_sections(data.section_digests())
+            shared = test.shared_sections(trained_sections)
             total = len(test.run_ids)
             if shared == total:
                 raise ValueError(
@@ -230,7 +231,7 @@ def run(args: argparse.Namespace) -> int:
             "path": str(args.data),
             "dataset_recipe_sha256": data.fingerprint,
             "points_sha256": data.digest(),
-            "section_sha256_16": sorted(data.section_digests()),  # which runs were trained on
+            "section_sha256_16": sorted(trained_sections),  # which runs were trained on
             "n_points": int(data.X.shape[0]),
             "n_sections": int(np.unique(data.groups).size),
             "labels_used": not args.healthy_only,

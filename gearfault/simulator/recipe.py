@@ -703,11 +703,7 @@ def _settings(cls: type, where: str, data: Any) -> Any:
         default = getattr(defaults, key)
         label = f"[{where}].{key}"
         if cls is AnalysisSettings and key in ("lyapunov", "zero_one"):
-            if value != "auto" and not isinstance(value, bool):
-                raise ValueError(
-                    f"recipe {label} = {value!r} is not allowed; choose true, false or 'auto'"
-                )
-            kwargs[key] = value
+            kwargs[key] = value  # bool or "auto": AnalysisSettings checks it
         elif isinstance(default, bool):
             kwargs[key] = _boolean(label, value)
         elif isinstance(default, int):
@@ -926,12 +922,7 @@ def recipe_from_dict(data: Mapping[str, Any], *, source: str = "recipe") -> Reci
     description = _text("description", data.get("description", ""))
     design = _parse_design(data["design"])
     sensor, snr = _parse_sensor(data.get("sensor", {}))
-    design.operating[NOISE_DIMENSION] = snr
-    for v in _spec_extremes(snr):
-        if not (v > -50.0):
-            raise ValueError(
-                f"recipe [sensor].snr_db = {v:g} dB is out of range; allowed (-50, inf]"
-            )
+    design.operating[NOISE_DIMENSION] = snr  # its range is checked by Recipe.__post_init__
     sections = _parse_sections(data.get("sections", {}))
     record = _settings(RecordSettings, "record", data.get("record", {}))
     analysis = _settings(AnalysisSettings, "analysis", data.get("analysis", {}))
@@ -1015,24 +1006,13 @@ def _check_consistency(recipe: Recipe) -> None:
             f"above the sensor's Nyquist frequency ({nyquist_harmonic:g} f_m); raise "
             "[sensor].samples_per_mesh_period"
         )
-    if rec.spectrum_window not in _WINDOWS:
-        raise ValueError(
-            f"recipe [record].spectrum_window = {rec.spectrum_window!r} is not allowed; choose "
-            f"one of {_WINDOWS}"
-        )
     s = rec.series_samples_per_mesh_period
     if not 2 <= s <= recipe.sensor.samples_per_mesh_period:
         raise ValueError(
             f"recipe [record].series_samples_per_mesh_period = {s} is out of range; allowed "
             f"[2, {recipe.sensor.samples_per_mesh_period}] ([sensor].samples_per_mesh_period)"
         )
-    a = recipe.analysis
-    if not 0.0 < a.rel_tol < 1.0:
-        raise ValueError(
-            f"recipe [analysis].rel_tol = {a.rel_tol:g} is out of range; allowed (0, 1)"
-        )
-    if a.max_period < 1:
-        raise ValueError(f"recipe [analysis].max_period = {a.max_period} must be ≥ 1")
+    a = recipe.analysis  # its own ranges: AnalysisSettings.__post_init__
     z1 = recipe.pair.pinion.teeth
     if a.lyapunov is not False and revs * z1 < 10:
         raise ValueError("recipe [integration].record_revolutions is too short for the exponent")
