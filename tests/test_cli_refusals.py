@@ -8,6 +8,7 @@ option, or output written before the error.
 from __future__ import annotations
 
 import gzip
+import json
 import math
 from pathlib import Path
 
@@ -321,7 +322,6 @@ def test_names_that_cannot_be_what_they_are_for(tmp_path, capsys):
 
 
 def test_a_manifest_with_a_field_of_the_wrong_type_is_refused(tmp_path, capsys):
-    import json
     import shutil
 
     copy = tmp_path / "set"
@@ -390,10 +390,11 @@ def test_the_training_data_is_not_scored_as_held_out(tmp_path, capsys):
     code = main(["train", "--data", reference, "--method", "dbscan", "--out",
                  str(tmp_path / "m"), "--heldout", reference])  # fmt: skip
     message = _one_line_error(capsys, code)
+    manifest = json.loads((ROOT / "datasets" / "reference" / "manifest.json").read_text())
     assert message.endswith(
         f"--heldout {reference}: made by the recipe of --data {reference} (recipe SHA-256 "
-        "181e94fb8506…), so it holds the training runs; a held-out set shares no run with "
-        "training"
+        f"{manifest['recipe_sha256'][:12]}…), so it holds the training runs; a held-out set "
+        "shares no run with training"
     )
     assert not list(tmp_path.iterdir())
     assert main(["evaluate", "--model", str(MODEL), "--data", reference]) == 0
@@ -417,7 +418,6 @@ def test_the_training_runs_under_another_recipe_name_are_still_in_sample(tmp_pat
     """The in-sample check compared recipe digests only: the reference set regenerated under
     another name and chunking (same runs, same points) was scored as held-out, F1 0.9176, and
     accepted by ``train --heldout`` (a helper's audit). Sections are compared now."""
-    import json
     import shutil
 
     from gearfault.diagnosis.evaluate import load_sections

@@ -360,6 +360,47 @@ def test_resume_keeps_finished_chunks_and_recomputes_partial_ones(
     assert third.computed_chunks == () and third.reused_chunks == (0, 1)
 
 
+def test_a_set_begun_under_the_old_plan_scheme_is_not_resumed(tmp_path: Path) -> None:
+    """Plan scheme 2 draws other runs from the same text of a Sobol' recipe; a set (finished or
+    not) made under scheme 1 carries the scheme-1 digest (the recipe's JSON alone) and must be
+    refused with that reason, not resumed with this version's runs.  A grid plan did not
+    change: its digest is still the recipe's alone."""
+    import hashlib
+
+    def json_digest(recipe: D.Recipe) -> str:
+        text = json.dumps(recipe.to_dict(), sort_keys=True, allow_nan=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+    grid = D.load_recipe(tiny_recipe_file(tmp_path))
+    assert grid.sha256() == json_digest(grid)
+    text = TINY.replace('method = "grid"', 'method = "sobol"\npoints = 2\ncracks_per_point = 1')
+    text = text.replace("backlash = [0.0, 3.0e-5]", "backlash = { min = 0.0, max = 3.0e-5 }")
+    text = text.replace("depth = [1.0e-3, 4.0e-3]", "depth = { min = 1.0e-3, max = 4.0e-3 }")
+    recipe = D.load_recipe(tiny_recipe_file(tmp_path, text))
+    scheme_1 = json_digest(recipe)
+    assert scheme_1 != recipe.sha256()
+    out = tmp_path / "set"
+    D.generate_dataset(recipe, out, backend="sequential", progress=False, chunks=[0])
+    progress = out / D.PROGRESS / "recipe.json"
+    record = json.loads(progress.read_text())
+    progress.write_text(json.dumps({**record, "recipe_sha256": scheme_1}))
+    refusal = (
+        r"unfinished dataset of the same recipe drawn under an older plan scheme .*scheme 2\); "
+        "choose a new directory or delete it"
+    )
+    with pytest.raises(ValueError, match=refusal):
+        D.generate_dataset(recipe, out, backend="sequential", progress=False)
+    progress.write_text(json.dumps(record))
+    D.generate_dataset(recipe, out, backend="sequential", progress=False)  # resumed, finished
+    manifest = out / D.MANIFEST
+    manifest.write_text(manifest.read_text().replace(recipe.sha256(), scheme_1))
+    with pytest.raises(ValueError, match="same recipe drawn under an older plan scheme"):
+        D.generate_dataset(recipe, out, backend="sequential", progress=False)
+    other = D.load_recipe(tiny_recipe_file(tmp_path, text.replace("seed = 5", "seed = 6")))
+    with pytest.raises(ValueError, match=r"another recipe \('test-tiny', sha256 "):
+        D.generate_dataset(other, out, backend="sequential", progress=False)
+
+
 def test_other_recipe_or_foreign_directory_is_refused(
     tiny: tuple[Path, D.Dataset], tmp_path: Path
 ) -> None:

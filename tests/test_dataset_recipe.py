@@ -453,13 +453,6 @@ def test_recipe_parts_built_in_python_are_validated_as_the_parser_does() -> None
     assert dataclasses.replace(recipe, record=RecordSettings(spectrum_revolutions=revs)).record
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known design flaw (docs/notes/diagnosis.md, Session 11): the cracks of point p come "
-    "from another scrambled Sobol' sequence's point p, and independently scrambled Sobol' "
-    "sequences are dependent index by index, so crack depth is rank-correlated with speed "
-    "(+0.79 in datasets/reference); the fix changes every committed dataset",
-)
 @pytest.mark.parametrize(
     "recipe", ["reference", "heldout_operating", "heldout_depth", "heldout_noise"]
 )
@@ -474,7 +467,43 @@ def test_crack_draws_are_independent_of_the_operating_point(recipe: str) -> None
         values = [getattr(r.operating, name) for r in cracked]
         if len(set(values)) > 1:
             rho = spearmanr(values, depth).statistic
-            assert abs(rho) < 0.3, f"{recipe}: Spearman(depth, {name}) = {rho:+.2f}"
+            # plan scheme 1 (cracks from a second scrambled Sobol' sequence paired index by
+            # index) gave +0.79 / +0.55 / +0.59 / -0.69 against speed on these four recipes
+            assert abs(rho) < 0.1, f"{recipe}: Spearman(depth, {name}) = {rho:+.2f}"
+
+
+def test_cracks_and_operating_points_are_drawn_as_one_design() -> None:
+    """Over ten seeds, no crack draw leans on an operating dimension or on the point's other
+    crack: the correlations stay at the size of the Sobol' design's own ones (an i.i.d. draw of
+    64 would give ~0.13 each), and the (speed, depth) pairs fill their square as evenly as the
+    design's operating pairs fill theirs."""
+    from scipy.stats import spearmanr
+
+    def unit(runs: list[Any], name: str, lo: float, hi: float) -> np.ndarray:
+        return (np.array([getattr(r.operating, name) for r in runs]) - lo) / (hi - lo)
+
+    worst, spread = 0.0, []
+    for seed in range(10):
+        plan = recipe(seed=seed).plan()
+        groups: dict[int, list[Any]] = {}
+        for run in plan:
+            if run.crack is not None:
+                groups.setdefault(run.group, []).append(run)
+        first = [g[0] for g in groups.values()]
+        depth = np.array([r.crack.depth for r in first])
+        other = [g[1].crack.depth for g in groups.values()]
+        for name in ("speed", "backlash", "error_amplitude", "mesh_damping_ratio"):
+            values = [getattr(r.operating, name) for r in first]
+            worst = max(worst, abs(spearmanr(values, depth).statistic))
+        worst = max(worst, abs(spearmanr(depth, other).statistic))
+        speed_depth = np.column_stack([unit(first, "speed", 900, 1100), (depth - 5e-4) / 3.5e-3])
+        speed_backlash = np.column_stack(
+            [unit(first, "speed", 900, 1100), unit(first, "backlash", 0, 5e-5)]
+        )
+        spread.append(qmc.discrepancy(speed_depth) / qmc.discrepancy(speed_backlash))
+    # plan scheme 1 (a second Sobol' sequence per crack, paired by index) reached 0.5-0.8 here
+    assert worst < 0.2, worst
+    assert max(spread) < 3.0, spread
 
 
 def test_recipe_values_built_in_python_are_range_checked_and_big_crack_grids_allowed() -> None:

@@ -401,7 +401,9 @@ def test_symmetric_subperiod_tells_a_healthy_period_k_orbit_from_a_crack():
 
 @pytest.mark.parametrize("model", ["reference-dbscan", "reference-hdbscan"])
 def test_committed_healthy_period_10_run_is_healthy(model):
-    """Run 218 of ``heldout_operating``: no crack, period 10 mesh strobes, revolution lag 2.
+    """A healthy run of period 10 mesh strobes, revolution lag 2 (run 218 of the first
+    ``heldout_operating`` set, plan scheme 1; simulated here from its recorded parameters,
+    noise seed included, since the committed set was redrawn).
 
     Its 42-phase averaged period mixes states (10 ∤ 42), so the phase means differ by more
     than Eps and the tooth-lock test fires; before the lag test the reference models called
@@ -409,15 +411,28 @@ def test_committed_healthy_period_10_run_is_healthy(model):
     """
     from pathlib import Path
 
-    from gearfault.diagnosis.evaluate import load_sections
     from gearfault.diagnosis.modelfile import load_model
+    from gearfault.params import Operating
+    from gearfault.simulator.dataset import simulate_run
+    from gearfault.simulator.recipe import RunSpec, load_recipe
 
     root = Path(__file__).resolve().parents[1]
-    data = load_sections(root / "datasets" / "heldout_operating")
-    run = data.runs.loc[218]
-    assert (run["crack_depth"], run["period"], run["run_label"]) == (0.0, 10, "healthy")
+    recipe = load_recipe(root / "datasets" / "heldout_operating.toml")
+    operating = Operating(
+        speed=928.4368615597486,
+        input_torque=87.40816812496632,
+        backlash=4.8125980664044616e-05,
+        mean_error=0.0,
+        error_amplitude=3.970627021044493e-05,
+        error_phase=0.0,
+        mesh_damping_ratio=0.057989522204734384,
+        bearing_damping_ratio=0.03,
+    )
+    spec = RunSpec(218, 109, 13, 218, operating, None, 55.14539960771799)
+    run = simulate_run(recipe, spec)
+    assert run.ok and run.row["period"] == 10
     est = load_model(root / "models" / model).estimator
-    d = est.diagnose(data.X[data.groups == 218])
+    d = est.diagnose(run.mesh_measured)
     assert d.descriptors[0].strobe_period == 2
     assert d.section_labels[0] == "healthy"
     assert set(d.point_labels) == {"periodic"}

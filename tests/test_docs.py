@@ -40,9 +40,9 @@ PINNED_LINES = {
         "210 mesh strobes, 10 revolution strobes, contact lost 14.5 % of the time",
         "healthy  : period-1     mesh period 1, revolution period 1, λ = -153 1/s",
         "q = 3 mm : period-21    mesh period 21, revolution period 1, λ = -153 1/s",
-        "{'healthy': 7, 'faulty': 7, 'chaotic': 2}",
+        "{'chaotic': 6, 'healthy': 6, 'faulty': 4}",
         "8 training sections, 8 held-out sections",
-        "held-out: 88% of sections and 86% of points right",
+        "held-out: 100% of sections and 99% of points right",
     ),
     "docs/tutorial_measured_signals.md": (
         "csv ('a1',) 112000 Hz",

@@ -56,6 +56,7 @@ from gearfault.simulator.labels import PointLabels, is_chaotic, label_points, ru
 from gearfault.simulator.recipe import (
     NOISE_DIMENSION,
     OPERATING_DIMENSIONS,
+    PLAN_SCHEME,
     Recipe,
     RunSpec,
     load_recipe,
@@ -850,6 +851,18 @@ class GenerationReport:
         return self.computed_runs / self.seconds
 
 
+def _other_recipe(data: dict[str, Any], recipe: Recipe, opening: str) -> str:
+    """What a directory's recorded recipe is, against ``recipe`` (for a refusal message)."""
+    recorded = json.dumps(data.get("recipe"), sort_keys=True, allow_nan=True)
+    if recorded == json.dumps(recipe.to_dict(), sort_keys=True, allow_nan=True):
+        # the same recipe text, drawn under an older plan scheme: other runs than this plan's
+        return (
+            "the same recipe drawn under an older plan scheme (its runs are not this "
+            f"version's plan, scheme {PLAN_SCHEME})"
+        )
+    return f"another recipe {opening}sha256 {str(data.get('recipe_sha256'))[:12]}…)"
+
+
 def _check_directory(root: Path, recipe: Recipe) -> None:
     """Refuse a directory holding something else than (part of) this recipe's dataset."""
     if not root.exists():
@@ -862,9 +875,9 @@ def _check_directory(root: Path, recipe: Recipe) -> None:
         data = json.loads(manifest.read_text(encoding="utf-8"))
         if data.get("recipe_sha256") != sha:
             raise ValueError(
-                f"{str(root)!r} holds a dataset of another recipe "
-                f"({data.get('recipe', {}).get('name')!r}, "
-                f"sha256 {str(data.get('recipe_sha256'))[:12]}…); choose a new directory"
+                f"{str(root)!r} holds a dataset of "
+                + _other_recipe(data, recipe, f"({data.get('recipe', {}).get('name')!r}, ")
+                + "; choose a new directory"
             )
         return
     plan_file = root / PROGRESS / "recipe.json"
@@ -872,8 +885,9 @@ def _check_directory(root: Path, recipe: Recipe) -> None:
         data = json.loads(plan_file.read_text(encoding="utf-8"))
         if data.get("recipe_sha256") != sha:
             raise ValueError(
-                f"{str(root)!r} holds an unfinished dataset of another recipe (sha256 "
-                f"{str(data.get('recipe_sha256'))[:12]}…); choose a new directory or delete it"
+                f"{str(root)!r} holds an unfinished dataset of "
+                + _other_recipe(data, recipe, "(")
+                + "; choose a new directory or delete it"
             )
         return
     allowed = {*PARTS, PROGRESS}

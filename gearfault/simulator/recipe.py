@@ -59,9 +59,10 @@ point's healthy twin and its cracked runs; ``noise_snr_db`` of ``[sensor]`` belo
 the **crack** dimensions (depth, angle).  A grid design takes the Cartesian product of every
 dimension's values (a range needs ``count``); a random design draws ``points`` operating points
 from one scrambled Sobol' or Latin-hypercube sequence over the non-fixed operating dimensions,
-and ``cracks_per_point`` cracks per point, the j-th crack of every point from its own sequence
-over the crack dimensions.  Each operating point is a **group**: run 0 of the group is the
-healthy twin, the others are cracked.
+and ``cracks_per_point`` cracks per point, the j-th crack of every point from further dimensions
+of that same sequence (so the cracks are spread as evenly against the operating point as the
+operating dimensions against each other).  Each operating point is a **group**: run 0 of the
+group is the healthy twin, the others are cracked.
 """
 
 from __future__ import annotations
@@ -118,6 +119,13 @@ NOISE_DIMENSION = "noise_snr_db"
 
 DESIGN_SEED_TAG = 0x6DE5
 """Second entropy word of the design's seed sequence (keeps it apart from the run seeds)."""
+
+PLAN_SCHEME = 2
+"""Version of the way a random design is drawn (part of a random design's :meth:`Recipe.sha256`).
+
+1: each crack from its own scrambled sequence, paired index by index with the operating
+points (their draws were dependent: crack depth rank-correlated with speed); 2: one joint
+sequence over the operating and crack dimensions."""
 
 Method = Literal["grid", "sobol", "lhs"]
 SensorQuantity = Literal["displacement", "velocity", "acceleration"]
@@ -568,7 +576,7 @@ class Recipe:
             combos = itertools.product(*(s.grid_values() for s in specs))
             return [dict(zip(dims, (float(v) for v in c), strict=True)) for c in combos]
         varying = [i for i, s in enumerate(specs) if s.varies]
-        unit = self._unit_samples(len(varying), self.design.points, 0)
+        unit = self._design_unit()[:, : len(varying)]
         columns: list[np.ndarray] = []
         for i, spec in enumerate(specs):
             if i in varying:
@@ -580,9 +588,15 @@ class Recipe:
         ]
 
     def crack_values(self, n_points: int) -> list[list[dict[str, float]]]:
-        """For each operating point, the (depth [m], angle [rad]) of its cracked runs."""
+        """For each operating point, the (depth [m], angle [rad]) of its cracked runs.
+
+        Parameters
+        ----------
+        n_points : int
+            Number of operating points; a random crack design needs the design's ``points``.
+        """
         specs = [self.design.crack[d] for d in CRACK_DIMENSIONS]
-        if self.design.crack_grid:
+        if self.design.crack_grid or self.design.method == "grid":
             combos = [
                 dict(zip(CRACK_DIMENSIONS, (float(v) for v in c), strict=True))
                 for c in itertools.product(*(s.grid_values() for s in specs))
@@ -590,25 +604,53 @@ class Recipe:
             if self.design.cracks_per_point == 0:
                 combos = []
             return [list(combos) for _ in range(n_points)]
+        if n_points != self.design.points:
+            raise ValueError(
+                f"n_points = {n_points}: random cracks are drawn with the design's "
+                f"{self.design.points} operating points"
+            )
         per_point: list[list[dict[str, float]]] = [[] for _ in range(n_points)]
         varying = [i for i, s in enumerate(specs) if s.varies]
+        unit = self._design_unit()
+        first = self._operating_dims()
         for j in range(self.design.cracks_per_point):
-            unit = self._unit_samples(len(varying), n_points, 1 + j)
+            block = unit[:, first + j * len(varying) : first + (j + 1) * len(varying)]
             for p in range(n_points):
                 values = {}
                 for i, spec in enumerate(specs):
-                    u = unit[p, varying.index(i)] if i in varying else 0.0
+                    u = block[p, varying.index(i)] if i in varying else 0.0
                     values[CRACK_DIMENSIONS[i]] = float(spec.from_unit(np.array([u]))[0])
                 per_point[p].append(values)
         return per_point
 
-    def _unit_samples(self, dims: int, n: int, stream: int) -> np.ndarray:
-        """``n`` points in [0, 1)^dims from the design sequence number ``stream``."""
+    def _operating_dims(self) -> int:
+        """Number of varying operating dimensions (noise level included)."""
+        dims = (*OPERATING_DIMENSIONS, NOISE_DIMENSION)
+        return sum(self.design.operating[d].varies for d in dims)
+
+    def _design_unit(self) -> np.ndarray:
+        """The random design's points in [0, 1)^d: one sequence over every drawn dimension.
+
+        Columns: the varying operating dimensions (in ``OPERATING_DIMENSIONS`` order, then the
+        noise level), then for each of the ``cracks_per_point`` cracks its varying crack
+        dimensions.  One joint sequence keeps the cracks as evenly spread against the operating
+        point as the operating dimensions are against each other; drawing them from separate
+        scrambled Sobol' sequences paired index by index tied crack depth to speed (Spearman
+        +0.79 in the reference set before plan scheme 2).
+        """
+        dims = self._operating_dims()
+        if not (self.design.crack_grid or self.design.method == "grid"):
+            crack_dims = sum(self.design.crack[d].varies for d in CRACK_DIMENSIONS)
+            dims += self.design.cracks_per_point * crack_dims
+        return self._unit_samples(dims, self.design.points)
+
+    def _unit_samples(self, dims: int, n: int) -> np.ndarray:
+        """``n`` points in [0, 1)^dims of the design's seeded Sobol' or Latin-hypercube sequence."""
         if dims == 0:
             return np.zeros((n, 0))
         from scipy.stats import qmc
 
-        seq = np.random.SeedSequence([self.seed, DESIGN_SEED_TAG, stream])
+        seq = np.random.SeedSequence([self.seed, DESIGN_SEED_TAG, PLAN_SCHEME])
         rng = np.random.default_rng(seq)
         engine: qmc.QMCEngine
         if self.design.method == "sobol":
@@ -668,8 +710,17 @@ class Recipe:
         return recipe_to_dict(self)
 
     def sha256(self) -> str:
-        """Digest of the normalised recipe (canonical JSON)."""
-        text = json.dumps(self.to_dict(), sort_keys=True, allow_nan=True, separators=(",", ":"))
+        """Digest of the normalised recipe (canonical JSON), with the plan scheme for a random
+        design.
+
+        The plan scheme of a Sobol' or Latin-hypercube design is part of it so that a dataset
+        begun under another way of drawing the plan is not resumed with this one's runs; a grid
+        plan has not changed, and its digest is the recipe's alone.
+        """
+        content = self.to_dict()
+        if self.design.method != "grid":
+            content = {"plan_scheme": PLAN_SCHEME, **content}
+        text = json.dumps(content, sort_keys=True, allow_nan=True, separators=(",", ":"))
         return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
