@@ -359,7 +359,7 @@ def test_cracks_per_point_are_space_filling_and_within_range() -> None:
     depths = np.array([s.crack.depth for s in plan if s.crack is not None])
     assert depths.size == 128
     assert depths.min() >= 5e-4 and depths.max() <= 4e-3
-    # each of the two crack streams is a scrambled Sobol' sequence of 64: one per 1/64 bin
+    # each crack column of the joint scrambled Sobol' sequence of 64 points: one per 1/64 bin
     first = np.array([s.crack.depth for s in plan if s.crack is not None][0::2])
     bins = np.floor((first - 5e-4) / (3.5e-3) * 64).astype(int)
     assert sorted(bins.tolist()) == list(range(64))

@@ -231,6 +231,27 @@ def test_fit_chaos_rule_puts_thresholds_in_the_gaps():
     assert rule.divergence_threshold == pytest.approx(0.375, abs=0.03)
 
 
+def test_fit_chaos_rule_weighs_every_section_alike():
+    """Two chaotic sections, one of them barely recurrent (like a weakly chaotic run), and two
+    regular ones that recur more than it: recognising it costs both regular sections.  The
+    balanced accuracy (the criterion until session 12) took that trade (0.83 against 0.75) and
+    called 840 regular points chaotic to gain 420; the accuracy over sections does not."""
+
+    def d(rec: float, det: float, div: float) -> R.SectionDescriptors:
+        return R.SectionDescriptors(420, 0.1, rec, 1, det, div, 0.0, 1.0, False, False)
+
+    chaotic = [d(0.9, 0.2, 0.8), d(0.2, 0.2, 0.8)]
+    regular = [d(0.25, 0.2, 0.8), d(0.25, 0.2, 0.8)]  # recur, but less exactly than periodic
+    regular += [d(0.0, 0.05, 0.9), d(0.9, 1.0, 0.9), d(0.9, 0.05, 0.05), d(0.8, 0.9, 0.6)]
+    y = np.array([True, True] + [False] * 6)
+    rule, bacc = R.fit_chaos_rule(chaotic + regular, y)
+    assert [rule.is_chaotic(x) for x in chaotic + regular] == [True] + [False] * 7
+    assert 0.25 < rule.recurrence_threshold < 0.9
+    # the centre of the optimal midpoints 0.525 and 0.85 (between 0.25 / 0.8 and 0.8 / 0.9)
+    assert rule.recurrence_threshold == pytest.approx(0.6875)
+    assert bacc == pytest.approx(0.75)  # reported: the fitted rule's balanced accuracy
+
+
 # ---------------------------------------------------------------------------------------------
 # the estimators on constructed sections
 # ---------------------------------------------------------------------------------------------

@@ -48,10 +48,15 @@ freedom, and the section is tooth-locked when F exceeds its 1 − 10⁻³ quanti
 and ``divergence > τ_h``.  Exact recurrence (a regular section, faulty or not) fails the first
 test; measurement noise on a regular section has no recurrence either but fails the second; a
 torus fails the third.  The thresholds are fitted on training sections by maximising the
-balanced accuracy (chaotic vs regular) over a grid of midpoints between the training values,
+accuracy of the chaotic-vs-regular call over the sections (every section weighs alike, as its
+points do in the per-point scores) over a grid of midpoints between the training values,
 taking the centre of the optimal set; without chaotic (or without regular) training sections
-the defaults (0.3, 0.6, 0.35) stand.  The chaos probability is the product of three logistic
-functions of the margins (in logit units for the recurrence, log units for the ratios).
+the defaults (0.3, 0.6, 0.35) stand.  (Until session 12 the criterion was the balanced
+accuracy, which in a set of 86 chaotic and 170 regular sections weighed a chaotic section
+twice a regular one: it traded two regular sections called chaotic for one chaotic section
+recognised, and the per-point macro F1 of grouped cross-validation was 0.913 against 0.927.)
+The chaos probability is the product of three logistic functions of the margins (in logit
+units for the recurrence, log units for the ratios).
 """
 
 from __future__ import annotations
@@ -490,14 +495,31 @@ def _set(values: list[float], j: int, v: float) -> list[float]:
     return out
 
 
+def _calls(
+    values: tuple[FloatArray, FloatArray, FloatArray],
+    fixed: NDArray[np.bool_],
+    t: list[float],
+) -> NDArray[np.bool_]:
+    rec, det, div = values
+    return (rec > t[0]) & (det < t[1]) & (div > t[2]) & ~fixed
+
+
+def _accuracy(
+    values: tuple[FloatArray, FloatArray, FloatArray],
+    fixed: NDArray[np.bool_],
+    y: NDArray[np.bool_],
+    t: list[float],
+) -> float:
+    return float(np.mean(_calls(values, fixed, t) == y))
+
+
 def _balanced(
     values: tuple[FloatArray, FloatArray, FloatArray],
     fixed: NDArray[np.bool_],
     y: NDArray[np.bool_],
     t: list[float],
 ) -> float:
-    rec, det, div = values
-    pred = (rec > t[0]) & (det < t[1]) & (div > t[2]) & ~fixed
+    pred = _calls(values, fixed, t)
     return 0.5 * (float(np.mean(pred[y])) + float(np.mean(~pred[~y])))
 
 
@@ -506,12 +528,15 @@ def fit_chaos_rule(
 ) -> tuple[ChaosRule, float]:
     """Fit τ_r, τ_d and τ_h on training sections (module docstring).
 
+    The thresholds maximise the training accuracy of the chaos call (every section weighs
+    alike); among the optimal ones each threshold goes to the centre of its optimal interval.
+
     Returns
     -------
     rule : ChaosRule
     balanced_accuracy : float
-        Of the fitted rule on the training sections (nan when one class is absent and the
-        defaults were kept).
+        Of the fitted rule on the training sections (mean of the chaotic and the regular
+        recall; nan when one class is absent and the defaults were kept).
     """
     y = np.asarray(chaotic, dtype=bool)
     if y.all() or not y.any():
@@ -525,11 +550,9 @@ def fit_chaos_rule(
     b = det[None, :] < td[:, None]  # (n_td, n)
     c = (div[None, :] > th[:, None]) & ~fixed[None, :]  # (n_th, n)
     pred = a[:, None, None, :] & b[None, :, None, :] & c[None, None, :, :]
-    tpr = (pred & y).sum(axis=-1) / y.sum()
-    tnr = (~pred & ~y).sum(axis=-1) / (~y).sum()
-    bacc = 0.5 * (tpr + tnr)
-    best = float(bacc.max())
-    i_r, i_d, i_h = (int(v) for v in np.argwhere(bacc >= best - 1e-12)[0])
+    accuracy = (pred == y).mean(axis=-1)
+    best = float(accuracy.max())
+    i_r, i_d, i_h = (int(v) for v in np.argwhere(accuracy >= best - 1e-12)[0])
     chosen = [float(tr[i_r]), float(td[i_d]), float(th[i_h])]
     # widest margin: move each threshold, the others fixed, to the centre of the interval of
     # values that keep the best training accuracy; two passes
@@ -537,7 +560,7 @@ def fit_chaos_rule(
     for _ in range(2):
         for j in range(3):
             grid = _midpoints(values[j], limit=4096)
-            accs = np.array([_balanced(values, fixed, y, _set(chosen, j, t)) for t in grid])
+            accs = np.array([_accuracy(values, fixed, y, _set(chosen, j, t)) for t in grid])
             ok = grid[accs >= best - 1e-12]
             if ok.size:
                 chosen[j] = 0.5 * (float(ok.min()) + float(ok.max()))
@@ -547,7 +570,8 @@ def fit_chaos_rule(
         divergence_threshold=float(min(max(chosen[2], 1e-3), 1.4)),
         sharpness=sharpness,
     )
-    return rule, best
+    final = [rule.recurrence_threshold, rule.determinism_threshold, rule.divergence_threshold]
+    return rule, _balanced(values, fixed, y, final)
 
 
 def fit_share_threshold(
