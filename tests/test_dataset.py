@@ -385,7 +385,7 @@ def test_a_set_begun_under_the_old_plan_scheme_is_not_resumed(tmp_path: Path) ->
     record = json.loads(progress.read_text())
     progress.write_text(json.dumps({**record, "recipe_sha256": scheme_1}))
     refusal = (
-        r"unfinished dataset of the same recipe drawn under an older plan scheme .*scheme 2\); "
+        r"unfinished dataset of the same recipe drawn under another plan scheme .*scheme 2\); "
         "choose a new directory or delete it"
     )
     with pytest.raises(ValueError, match=refusal):
@@ -394,7 +394,7 @@ def test_a_set_begun_under_the_old_plan_scheme_is_not_resumed(tmp_path: Path) ->
     D.generate_dataset(recipe, out, backend="sequential", progress=False)  # resumed, finished
     manifest = out / D.MANIFEST
     manifest.write_text(manifest.read_text().replace(recipe.sha256(), scheme_1))
-    with pytest.raises(ValueError, match="same recipe drawn under an older plan scheme"):
+    with pytest.raises(ValueError, match="same recipe drawn under another plan scheme"):
         D.generate_dataset(recipe, out, backend="sequential", progress=False)
     other = D.load_recipe(tiny_recipe_file(tmp_path, text.replace("seed = 5", "seed = 6")))
     with pytest.raises(ValueError, match=r"another recipe \('test-tiny', sha256 "):

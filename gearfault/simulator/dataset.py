@@ -855,9 +855,9 @@ def _other_recipe(data: dict[str, Any], recipe: Recipe, opening: str) -> str:
     """What a directory's recorded recipe is, against ``recipe`` (for a refusal message)."""
     recorded = json.dumps(data.get("recipe"), sort_keys=True, allow_nan=True)
     if recorded == json.dumps(recipe.to_dict(), sort_keys=True, allow_nan=True):
-        # the same recipe text, drawn under an older plan scheme: other runs than this plan's
+        # the same recipe text, drawn under another plan scheme: other runs than this plan's
         return (
-            "the same recipe drawn under an older plan scheme (its runs are not this "
+            "the same recipe drawn under another plan scheme (its runs are not this "
             f"version's plan, scheme {PLAN_SCHEME})"
         )
     return f"another recipe {opening}sha256 {str(data.get('recipe_sha256'))[:12]}…)"
