@@ -504,15 +504,6 @@ def _calls(
     return (rec > t[0]) & (det < t[1]) & (div > t[2]) & ~fixed
 
 
-def _accuracy(
-    values: tuple[FloatArray, FloatArray, FloatArray],
-    fixed: NDArray[np.bool_],
-    y: NDArray[np.bool_],
-    t: list[float],
-) -> float:
-    return float(np.mean(_calls(values, fixed, t) == y))
-
-
 def _balanced(
     values: tuple[FloatArray, FloatArray, FloatArray],
     fixed: NDArray[np.bool_],
@@ -560,7 +551,7 @@ def fit_chaos_rule(
     for _ in range(2):
         for j in range(3):
             grid = _midpoints(values[j], limit=4096)
-            accs = np.array([_accuracy(values, fixed, y, _set(chosen, j, t)) for t in grid])
+            accs = np.array([np.mean(_calls(values, fixed, _set(chosen, j, t)) == y) for t in grid])
             ok = grid[accs >= best - 1e-12]
             if ok.size:
                 chosen[j] = 0.5 * (float(ok.min()) + float(ok.max()))
