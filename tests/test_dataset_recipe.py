@@ -501,7 +501,7 @@ def test_cracks_and_operating_points_are_drawn_as_one_design() -> None:
             [unit(first, "speed", 900, 1100), unit(first, "backlash", 0, 5e-5)]
         )
         spread.append(qmc.discrepancy(speed_depth) / qmc.discrepancy(speed_backlash))
-    # plan scheme 1 (a second Sobol' sequence per crack, paired by index) reached 0.5-0.8 here
+    # plan scheme 1 (a second Sobol' sequence per crack, paired by index) reached 0.98 here
     assert worst < 0.2, worst
     assert max(spread) < 3.0, spread
 
