@@ -66,6 +66,32 @@ def test_table_is_read_only():
         t.stiffness[0] = 1.0
 
 
+def test_table_components_cannot_be_changed_after_validation():
+    """The components were a plain dict in the frozen table: an entry of any shape (here 3
+    values on a 64-point grid) could be added or swapped in after the shape check, and
+    ``to_csv`` then failed (too short) or wrote a part of it (too long); left alone in session
+    11, fixed in session 12."""
+    import dataclasses
+    import pickle
+
+    angle = np.arange(64) * 2 * math.pi / 64
+    t = StiffnessTable(angle, np.full(64, 4e8), 21, components={"pairs": np.full(64, 1.5)})
+    with pytest.raises(TypeError):
+        t.components["pairs"] = np.zeros(3)  # type: ignore[index]
+    with pytest.raises(TypeError):
+        del t.components["pairs"]  # type: ignore[attr-defined]
+    with pytest.raises(AttributeError, match="read-only"):
+        t.components.update = None  # type: ignore[method-assign]
+    with pytest.raises(ValueError, match="read-only"):
+        t.components["pairs"][0] = 2.0
+    assert list(t.components) == ["pairs"] and dict(t.components)["pairs"][5] == 1.5
+    back = pickle.loads(pickle.dumps(t))  # worker processes receive tables
+    assert list(back.components) == ["pairs"]
+    assert np.array_equal(back.components["pairs"], t.components["pairs"])
+    with pytest.raises(ValueError, match=r"components\['bad'\] has shape \(3,\)"):
+        dataclasses.replace(t, components={**t.components, "bad": np.zeros(3)})
+
+
 def test_csv_round_trip_and_user_file(tmp_path):
     t = _ripple_table()
     t = StiffnessTable(t.angle, t.stiffness, 21, 0.38, components={"pairs": np.full(t.size, 3.5)})

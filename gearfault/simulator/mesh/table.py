@@ -21,6 +21,7 @@ import csv
 import io
 import math
 import os
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -29,9 +30,42 @@ from numpy.typing import NDArray
 
 from gearfault.fileio import atomic_write_text, reading
 
-__all__ = ["StiffnessTable"]
+__all__ = ["ReadOnlyArrays", "StiffnessTable"]
 
 FloatArray = NDArray[np.float64]
+
+
+class ReadOnlyArrays(Mapping[str, FloatArray]):
+    """A mapping of names to read-only arrays that cannot be changed after construction.
+
+    What a frozen table holds in ``components``: a plain dict there could be given new or
+    replaced entries that no validation saw.  It pickles (for worker processes), unlike
+    :class:`types.MappingProxyType`.
+    """
+
+    __slots__ = ("_arrays",)
+    _arrays: dict[str, FloatArray]
+
+    def __init__(self, arrays: Mapping[str, FloatArray]) -> None:
+        object.__setattr__(self, "_arrays", dict(arrays))
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"{type(self).__name__} is read-only")
+
+    def __getitem__(self, key: str) -> FloatArray:
+        return self._arrays[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._arrays)
+
+    def __len__(self) -> int:
+        return len(self._arrays)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(keys={list(self._arrays)!r})"
+
+    def __reduce__(self) -> tuple[type, tuple[dict[str, FloatArray]]]:
+        return (type(self), (self._arrays,))
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,9 +83,10 @@ class StiffnessTable:
         z₁: the table holds z₁ mesh periods.
     base_helix_angle : float
         β_b [rad] of the pair, for the conversion to the normal direction.
-    components : dict of str to ndarray, optional
+    components : mapping of str to ndarray, optional
         Per-component breakdown on the same grid (e.g. ``"hertz"``, ``"bending"`` … in N/m,
-        or ``"pairs_in_contact"``), for plots and tests.
+        or ``"pairs_in_contact"``), for plots and tests; held as a read-only
+        :class:`ReadOnlyArrays` of read-only arrays.
     description : str
         Where the table came from (model, crack, options).
     """
@@ -60,7 +95,7 @@ class StiffnessTable:
     stiffness: FloatArray
     pinion_teeth: int
     base_helix_angle: float = 0.0
-    components: dict[str, FloatArray] = field(default_factory=dict)
+    components: Mapping[str, FloatArray] = field(default_factory=dict)
     description: str = ""
 
     def __post_init__(self) -> None:
@@ -115,7 +150,7 @@ class StiffnessTable:
         object.__setattr__(self, "angle", angle)
         object.__setattr__(self, "stiffness", stiffness)
         object.__setattr__(self, "pinion_teeth", int(self.pinion_teeth))
-        object.__setattr__(self, "components", comps)
+        object.__setattr__(self, "components", ReadOnlyArrays(comps))
 
     # ------------------------------------------------------------------ constructors
     @classmethod
