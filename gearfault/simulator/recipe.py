@@ -382,7 +382,7 @@ class Design:
         _integer("[design].points", self.points, 0, 10_000_000)
         # a crack grid's count is the product of its grids (the 1000 cap is the parser's, on
         # a cracks_per_point the user gives)
-        grid = self.crack_grid or self.method == "grid"
+        grid = self.cracks_on_grid
         _integer("[design].cracks_per_point", self.cracks_per_point, 0, None if grid else 1000)
         _integer("[design].chunk_runs", self.chunk_runs, 1, 100000)
         _integer("[design.crack].tooth", self.crack_tooth, 0)
@@ -395,6 +395,11 @@ class Design:
                         f"recipe [design.{table}].{name} must be the ParameterSpec of {name!r}, "
                         f"got {spec!r}"
                     )
+
+    @property
+    def cracks_on_grid(self) -> bool:
+        """Every operating point gets the crack grid (a grid design, or ``crack_grid``)."""
+        return self.crack_grid or self.method == "grid"
 
 
 @dataclass(frozen=True)
@@ -596,7 +601,7 @@ class Recipe:
             Number of operating points; a random crack design needs the design's ``points``.
         """
         specs = [self.design.crack[d] for d in CRACK_DIMENSIONS]
-        if self.design.crack_grid or self.design.method == "grid":
+        if self.design.cracks_on_grid:
             combos = [
                 dict(zip(CRACK_DIMENSIONS, (float(v) for v in c), strict=True))
                 for c in itertools.product(*(s.grid_values() for s in specs))
@@ -639,7 +644,7 @@ class Recipe:
         +0.79 in the reference set before plan scheme 2).
         """
         dims = self._operating_dims()
-        if not (self.design.crack_grid or self.design.method == "grid"):
+        if not self.design.cracks_on_grid:
             crack_dims = sum(self.design.crack[d].varies for d in CRACK_DIMENSIONS)
             dims += self.design.cracks_per_point * crack_dims
         return self._unit_samples(dims, self.design.points)
