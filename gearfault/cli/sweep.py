@@ -135,6 +135,17 @@ def check_workers(args: argparse.Namespace) -> None:
         )
 
 
+def add_range_arguments(
+    parser: argparse.ArgumentParser, *, metavar: str, first: str, last: str, count: str
+) -> None:
+    """``--from``, ``--to`` and ``--num``: the evenly spaced values a sweep runs over."""
+    parser.add_argument(
+        "--from", dest="start", type=float, required=True, metavar=metavar, help=first
+    )
+    parser.add_argument("--to", dest="stop", type=float, required=True, metavar=metavar, help=last)
+    parser.add_argument("--num", type=int, required=True, metavar="N", help=count)
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--param",
@@ -143,15 +154,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="parameter swept: speed, backlash, error_amplitude, mesh_damping_ratio, "
         "input_torque, bearing_damping_ratio, mean_error, error_phase, crack_depth, crack_angle",
     )
-    parser.add_argument(
-        "--from", dest="start", type=float, required=True, metavar="V",
-        help="first value (r/min for speed, degrees for angles, else SI)",
-    )  # fmt: skip
-    parser.add_argument(
-        "--to", dest="stop", type=float, required=True, metavar="V",
-        help="last value (same unit as --from)",
-    )  # fmt: skip
-    parser.add_argument("--num", type=int, required=True, metavar="N", help="number of values")
+    add_range_arguments(
+        parser,
+        metavar="V",
+        first="first value (r/min for speed, degrees for angles, else SI)",
+        last="last value (same unit as --from)",
+        count="number of values",
+    )
     parser.add_argument(
         "--crack-depths",
         metavar="LIST",

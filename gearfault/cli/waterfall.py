@@ -18,6 +18,7 @@ from gearfault.cli.common import (
 from gearfault.cli.sweep import (
     add_execution_arguments,
     add_integration_arguments,
+    add_range_arguments,
     all_failed,
     check_workers,
     integration_changes,
@@ -33,15 +34,13 @@ HELP = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--from", dest="start", type=float, required=True, metavar="RPM",
-        help="first pinion speed [r/min]",
-    )  # fmt: skip
-    parser.add_argument(
-        "--to", dest="stop", type=float, required=True, metavar="RPM",
-        help="last pinion speed [r/min]",
-    )  # fmt: skip
-    parser.add_argument("--num", type=int, required=True, metavar="N", help="number of speeds")
+    add_range_arguments(
+        parser,
+        metavar="RPM",
+        first="first pinion speed [r/min]",
+        last="last pinion speed [r/min]",
+        count="number of speeds",
+    )
     parser.add_argument(
         "--crack-depths",
         default="0,4e-3",
