@@ -175,9 +175,10 @@ def test_evaluate_passes_and_fails_the_bar(
         for sel in (regular & (runs["crack_depth"].to_numpy() == d) for d in depths)
     ]
     assert f"| HDBSCAN | {' | '.join(found)} |" in out.splitlines()
-    # measured (notes): the 0.5 mm cracks mostly missed; one regular crack of 2, 3 and 4 mm
-    # each called chaotic (their section descriptors sit past the chaos thresholds)
-    assert found == ["7/20", "16/17", "18/19", "18/19", "18/19"]
+    # measured (notes): the 0.5 mm cracks mostly missed; one 4 mm crack on a torus called
+    # chaotic (run 51: every descriptor past the thresholds); the period-21 cracks of 2 and
+    # 3 mm that were called chaotic until session 13 are vetoed as periodic through noise
+    assert found == ["7/20", "16/17", "19/19", "19/19", "18/19"]
     f1 = json.loads(report.read_text())["held-out heldout_operating"]["clean"]["HDBSCAN"]
     value = f1["points"]["macro_f1"]
     assert (
@@ -251,13 +252,14 @@ def test_diagnose_dataset_writes_table_json_and_plot(
     assert [row["label"] for row in doc["sections"]] == d.section_labels.tolist()
     np.testing.assert_allclose(table["confidence"], d.section_confidence, rtol=1e-12)
     assert table["dataset_label"].tolist() == test.runs.loc[d.section_ids, "run_label"].tolist()
-    # measured: 240 of 256 sections (93.8 %) get their physical run label; the misses are
-    # 11 faulty runs called healthy (10 of q = 0.5 mm, one of 1 mm), 3 faulty runs called
-    # chaotic and 2 healthy runs (periods 7 and 21) called faulty
+    # measured: 242 of 256 sections (94.5 %) get their physical run label; the misses are
+    # 11 faulty runs called healthy (10 of q = 0.5 mm, one of 1 mm), 1 faulty run called
+    # chaotic (a torus; 3 until the periodic-through-noise veto of session 13) and 2 healthy
+    # runs (periods 7 and 21) called faulty
     hit = table["label"] == table["dataset_label"]
-    assert int(hit.sum()) == 240
+    assert int(hit.sum()) == 242
     missed = Counter(zip(table["dataset_label"][~hit], table["label"][~hit], strict=True))
-    assert missed == {("faulty", "healthy"): 11, ("faulty", "chaotic"): 3, ("healthy", "faulty"): 2}
+    assert missed == {("faulty", "healthy"): 11, ("faulty", "chaotic"): 1, ("healthy", "faulty"): 2}
 
 
 def test_diagnose_a_response_file(
@@ -347,7 +349,8 @@ def test_the_gate_also_bars_the_section_calls(
 ) -> None:
     """A model whose section-fault share was raised to 0.5 keeps every point label, so the point
     bar passed it (0.9484) while it found 48 instead of 76 of the 78 deep cracks (the sets of
-    plan scheme 1; on the redrawn ones 0.9396, and 53 instead of 75 of the 89 faulty runs)."""
+    plan scheme 1; on the redrawn ones, since session 13, 0.9495, and 55 instead of 77 of the
+    89 faulty runs)."""
     from gearfault.diagnosis.modelfile import save_model
 
     committed = load_model(ROOT / "models" / "reference-hdbscan")
@@ -355,14 +358,14 @@ def test_the_gate_also_bars_the_section_calls(
     est.section_fault_share_ = 0.5
     broken = tmp_path / "broken"
     save_model(broken, est, input_spec=committed.input, card=committed.card)
-    argv = ["evaluate", "--model", str(broken), "--data", str(HELDOUT), "--min-macro-f1", "0.929"]
+    argv = ["evaluate", "--model", str(broken), "--data", str(HELDOUT), "--min-macro-f1", "0.939"]
     assert main(argv) == 0  # the point bar of .ci/run alone lets it through
     out = capsys.readouterr().out
-    assert "HDBSCAN point macro F1 (lowest over parts): 0.9396" in out
+    assert "HDBSCAN point macro F1 (lowest over parts): 0.9495" in out
     section = float(out.split("HDBSCAN section macro F1 (lowest over parts): ")[1].split()[0])
-    assert section < 0.87  # 0.8613; 0.9399 for the committed model
-    assert main([*argv, "--min-section-macro-f1", "0.929"]) == 1
+    assert section < 0.88  # 0.8720; 0.9492 for the committed model
+    assert main([*argv, "--min-section-macro-f1", "0.939"]) == 1
     err = capsys.readouterr().err
-    assert f"HDBSCAN section macro F1 {section:.4f} is below the bar 0.9290" in err
+    assert f"HDBSCAN section macro F1 {section:.4f} is below the bar 0.9390" in err
     assert main(["evaluate", "--model", str(ROOT / "models" / "reference-hdbscan"),
-                 "--data", str(HELDOUT), "--min-section-macro-f1", "0.929"]) == 0  # fmt: skip
+                 "--data", str(HELDOUT), "--min-section-macro-f1", "0.939"]) == 0  # fmt: skip

@@ -252,6 +252,80 @@ def test_fit_chaos_rule_weighs_every_section_alike():
     assert bacc == pytest.approx(0.75)  # reported: the fitted rule's balanced accuracy
 
 
+def test_noise_residual_floor_is_the_null_quantile_of_the_residual_determinism():
+    """A period-21 crack seen through white noise: its within-phase residuals are i.i.d., so
+    their determinism falls under ``1 − 3/√n`` in ≈ 5e-4 of sections (Monte Carlo 10⁻³
+    quantile 0.867 at n = 420, floor 0.854) and under the 5 % quantile 0.923 in ≈ 5 %."""
+    rng = np.random.default_rng(np.random.SeedSequence(20261221))
+    for revs in (5, 20):
+        n = revs * Z
+        phase = np.arange(n) % Z
+        pattern = crack_offsets(0.04, 0.7)[phase][:, None] * DIRECTION[None, :]
+        floor = R.noise_residual_floor(n)
+        values = []
+        for _ in range(600):
+            u = pattern + 0.01 * rng.normal(size=(n, 2))
+            avg = R.average_by_phase(u, Z)
+            values.append(R.determinism(u - avg.points[avg.phase]))
+        v = np.array(values)
+        assert np.mean(v < floor) <= 0.005  # binomial(600, 1e-3): P(> 3) ≈ 2e-3
+        assert np.mean(v < floor + 1.0 / math.sqrt(n)) >= 0.005  # and not far below the tail
+    assert R.noise_residual_floor(420) == pytest.approx(1.0 - 3.0 / math.sqrt(420))
+
+
+def test_a_periodic_section_seen_through_noise_is_never_chaotic():
+    """Recurrence, determinism and divergence are scale-free, so noise at a fifth of a
+    section's spread can pass thresholds as loose as these (the reference models' did for
+    period-21 cracks of ``heldout_operating``); the tooth lock plus residuals that i.i.d.
+    noise explains veto the call.  Chaos forced once per revolution is tooth-locked too, but
+    its residuals stay deterministic, so it is still chaotic."""
+    from gearfault.diagnosis.scaling import scale_section
+
+    loose = R.ChaosRule(0.1, 0.99, 0.1)
+    noisy_crack = section(crack_offsets(0.04, 0.7), noise_a=0.01, seed=3)
+    forced_chaos = henon(REVS * Z) + (section(crack_offsets(0.05, 0.7)) - CENTRE)
+    descs = [
+        R.section_descriptors(scale_section(X, "phase-plane", OMEGA), Z)[0]
+        for X in (noisy_crack, forced_chaos)
+    ]
+    for d in descs:  # both pass every threshold and are tooth-locked
+        assert d.recurrence > 0.1 and d.determinism < 0.99 and d.divergence > 0.1
+        assert d.tooth_locked
+    assert [loose.is_chaotic(d) for d in descs] == [False, True]
+    assert loose.probability(descs[0]) <= 0.5 < loose.probability(descs[1])
+    crack, chaos = descs
+    assert crack.residual_determinism > R.noise_residual_floor(crack.n_points)
+    assert chaos.residual_determinism < 0.3
+    assert [d.periodic_through_noise for d in descs] == [True, False]
+
+
+@pytest.mark.parametrize("model", ["reference-dbscan", "reference-hdbscan"])
+def test_committed_period_21_cracks_seen_through_noise_are_faulty(model):
+    """Runs 87 (3 mm) and 113 (2 mm) of ``heldout_operating``: period-21 motions, tooth-lock
+    F ≈ 290 / 380, whose recurrence, determinism and divergence pass the fitted thresholds;
+    until session 13 both models called them chaotic (840 points)."""
+    from pathlib import Path
+
+    from gearfault.diagnosis.evaluate import load_sections
+    from gearfault.diagnosis.modelfile import load_model
+
+    root = Path(__file__).resolve().parents[1]
+    data = load_sections(root / "datasets" / "heldout_operating")
+    est = load_model(root / "models" / model).estimator
+    rule = est.chaos_rule_
+    keep = np.isin(data.groups, [87, 113])
+    d = est.diagnose(data.X[keep], groups=data.groups[keep])
+    assert sorted(int(i) for i in d.section_ids) == [87, 113]
+    for desc in d.descriptors:
+        assert desc.recurrence > rule.recurrence_threshold
+        assert desc.determinism < rule.determinism_threshold
+        assert desc.divergence > rule.divergence_threshold
+        assert desc.lock_statistic > 100 and desc.residual_determinism > 0.9
+    assert list(d.section_labels) == ["faulty", "faulty"]
+    assert "chaotic" not in set(d.point_labels)
+    assert all(desc.periodic_through_noise for desc in d.descriptors)
+
+
 # ---------------------------------------------------------------------------------------------
 # the estimators on constructed sections
 # ---------------------------------------------------------------------------------------------

@@ -57,6 +57,17 @@ twice a regular one: it traded two regular sections called chaotic for one chaot
 recognised, and the per-point macro F1 of grouped cross-validation was 0.913 against 0.927.)
 The chaos probability is the product of three logistic functions of the margins (in logit
 units for the recurrence, log units for the ratios).
+
+**Periodic through noise** (:attr:`SectionDescriptors.periodic_through_noise`, since session
+13): the three descriptors are scale-free, so measurement noise at a fifth of a section's
+spread (a deep crack's period-21 section, whose teeth lie close together) can give a
+recurrence, a determinism and a divergence that pass the thresholds.  Such a section is
+tooth-locked and what its phase means leave is i.i.d. noise (residual determinism at or above
+:func:`noise_residual_floor`, the ratio's 10⁻³ quantile for i.i.d. noise); it is never called
+chaotic.  Chaos forced once per revolution is tooth-locked too, but its residuals remain
+deterministic.  The thresholds are still fitted on the descriptors of every training section:
+fitting them with these sections left out let the margins widen into the room they vacate
+(grouped cross-validation 0.927 → 0.924 point macro F1).
 """
 
 from __future__ import annotations
@@ -75,6 +86,7 @@ __all__ = [
     "DEFAULT_RECURRENCE_THRESHOLD",
     "EXACT_RECURRENCE",
     "LOCK_SIGNIFICANCE",
+    "NOISE_RESIDUAL_SIGMAS",
     "AveragedSection",
     "ChaosRule",
     "SectionDescriptors",
@@ -82,6 +94,7 @@ __all__ = [
     "determinism",
     "fit_chaos_rule",
     "fit_share_threshold",
+    "noise_residual_floor",
     "predictability",
     "recurrence_errors",
     "section_descriptors",
@@ -99,7 +112,27 @@ LOCK_SIGNIFICANCE = 1e-3
 EXACT_RECURRENCE = 0.02
 """Recurrence error at or below which a section repeats exactly (RK4 strobes of a periodic
 motion: ~1e-13; the pair's quasi-periodic tori: 0.06–0.3; noise-dominated sections: ≈ 1)."""
+NOISE_RESIDUAL_SIGMAS = 3.0
+"""How far below 1, in standard deviations 1/√n, the residual determinism of i.i.d. noise
+reaches (:func:`noise_residual_floor`)."""
 _CLIP = 1e-6
+
+
+def noise_residual_floor(n_points: int) -> float:
+    """Lowest residual determinism still read as i.i.d. measurement noise: ``1 − 3/√n``.
+
+    For n i.i.d. Gaussian points in the plane, phase-averaged over 21 phases, the one-step
+    prediction error ratio of the residuals has median 1.00 and standard deviation 1.00/√n
+    (Monte Carlo, 3 000–20 000 sections at n = 210 … 1680); its 10⁻³ quantile is 0.803 /
+    0.867 / 0.903 / 0.932 at n = 210 / 420 / 840 / 1680, where this floor is 0.793 / 0.854 /
+    0.896 / 0.927 (so fewer than 10⁻³ of periodic-plus-noise sections fall below it).
+
+    Parameters
+    ----------
+    n_points : int
+        Points in the section.
+    """
+    return 1.0 - NOISE_RESIDUAL_SIGMAS / math.sqrt(max(int(n_points), 1))
 
 
 @dataclass(frozen=True)
@@ -151,6 +184,15 @@ class SectionDescriptors:
     fixed_point: bool
     residual_determinism: float = 1.0
     strobe_period: int = 0
+
+    @property
+    def periodic_through_noise(self) -> bool:
+        """Tooth-locked, and what the phase means leave is i.i.d. noise (residual
+        determinism ≥ :func:`noise_residual_floor`): a motion that repeats every P
+        revolutions, seen through measurement noise — never chaotic (:class:`ChaosRule`)."""
+        return self.tooth_locked and self.residual_determinism >= noise_residual_floor(
+            self.n_points
+        )
 
     def as_dict(self) -> dict[str, float]:
         """The descriptors as ``{name: value}``."""
@@ -434,7 +476,8 @@ def _logit(p: float) -> float:
 
 @dataclass(frozen=True)
 class ChaosRule:
-    """Chaotic ⇔ recurrence > τ_r and determinism < τ_d and divergence > τ_h.
+    """Chaotic ⇔ recurrence > τ_r and determinism < τ_d and divergence > τ_h, unless the
+    section is a fixed point or periodic through noise (module docstring).
 
     Parameters
     ----------
@@ -454,8 +497,9 @@ class ChaosRule:
     sharpness: float = 6.0
 
     def is_chaotic(self, desc: SectionDescriptors) -> bool:
-        """The rule's decision for one section."""
-        if desc.fixed_point:
+        """The rule's decision for one section (never for a fixed point, nor for a section
+        that is periodic through noise)."""
+        if desc.fixed_point or desc.periodic_through_noise:
             return False
         return (
             desc.recurrence > self.recurrence_threshold
@@ -526,8 +570,10 @@ def fit_chaos_rule(
     -------
     rule : ChaosRule
     balanced_accuracy : float
-        Of the fitted rule on the training sections (mean of the chaotic and the regular
-        recall; nan when one class is absent and the defaults were kept).
+        Of the fitted rule on the training sections, its periodic-through-noise veto
+        included (mean of the chaotic and the regular recall; nan when one class is absent
+        and the defaults were kept).  The thresholds themselves are fitted on every section,
+        vetoed or not (module docstring).
     """
     y = np.asarray(chaotic, dtype=bool)
     if y.all() or not y.any():
@@ -562,7 +608,8 @@ def fit_chaos_rule(
         sharpness=sharpness,
     )
     final = [rule.recurrence_threshold, rule.determinism_threshold, rule.divergence_threshold]
-    return rule, _balanced(values, fixed, y, final)
+    vetoed = np.array([d.periodic_through_noise for d in descriptors])
+    return rule, _balanced(values, fixed | vetoed, y, final)
 
 
 def fit_share_threshold(
