@@ -290,7 +290,10 @@ def _finite(desc: R.SectionDescriptors) -> bool:
     residuals that are unpredictable (measurement noise).
 
     Otherwise (residuals that drift predictably over the revolutions) the attractor is
-    extended: a torus."""
+    extended: a torus.  This chooses how a regular section's points are judged, so any
+    residual determinism above ``NOISE_DETERMINISM`` will do; vetoing a chaos call takes the
+    stricter :attr:`~gearfault.diagnosis.rules.SectionDescriptors.periodic_through_noise`
+    (tooth-locked, residuals within the 10⁻³ tail of white noise)."""
     return desc.recurrence <= EXACT_RECURRENCE or desc.residual_determinism > NOISE_DETERMINISM
 
 
