@@ -36,6 +36,11 @@
     Training with noisy copies of the reference set (20–40 dB added): the whole HDBSCAN
     diagnoser, or only its chaos rule, fitted on the augmented set; scored on the three
     held-out sets (what noise robustness costs on clean data).
+``python benchmarks/bench_diagnosis.py --fresh K [--fresh-dir DIR]``
+    K further draws of each held-out recipe (draw k of recipe i = operating, depth, noise has
+    seed 720 240 518 + 3 (k − 1) + i: the fresh draws of sessions 12 and 13), generated into
+    DIR (kept and reused when given; a temporary directory otherwise) and scored with both
+    committed reference models: how far the committed held-out scores carry.
 ``python benchmarks/bench_diagnosis.py --timing``
     Fit/predict timings on the reference set, and the per-section DBSCAN against
     scikit-learn's on the same averaged revolutions (same-run ratio).
@@ -502,6 +507,76 @@ def noise_training() -> None:
                 print(f"| {label} | {t.name} | {_scores(est, t)} |")
 
 
+FRESH_SEED = 720_240_518
+"""Seed of the first fresh draw of ``heldout_operating`` (:func:`fresh`)."""
+
+
+def fresh(draws: int, directory: str | None) -> None:
+    import dataclasses
+    import shutil
+    import tempfile
+
+    from gearfault.diagnosis.evaluate import (
+        Prediction,
+        format_rate,
+        load_sections,
+        score_predictions,
+    )
+    from gearfault.diagnosis.modelfile import load_model
+    from gearfault.simulator.dataset import generate_dataset
+    from gearfault.simulator.recipe import load_recipe
+
+    root = Path(directory) if directory else Path(tempfile.mkdtemp(prefix="gearfault-fresh-"))
+    models = {
+        m: load_model(ROOT / "models" / f"reference-{m}").estimator for m in ("hdbscan", "dbscan")
+    }
+    names = ("heldout_operating", "heldout_depth", "heldout_noise")
+    print(
+        "| draw | set | seed | model | point macro F1 | section macro F1 | q ≥ 1 mm found | "
+        "false alarms | chaos recognised |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
+    f1: dict[tuple[str, str], list[float]] = {}
+    try:
+        for k in range(1, draws + 1):
+            for i, name in enumerate(names):
+                seed = FRESH_SEED + 3 * (k - 1) + i
+                recipe = load_recipe(DATASETS / f"{name}.toml")
+                recipe = dataclasses.replace(recipe, seed=seed, name=f"fresh{k}_{name}")
+                out = root / f"fresh{k}_{name}"
+                generate_dataset(recipe, out, progress=False)
+                data = load_sections(out)
+                for model, est in models.items():
+                    d = est.diagnose(data.X, data.groups)
+                    pred = Prediction(
+                        d.point_labels, np.asarray(d.section_ids, np.int64), d.section_labels
+                    )
+                    sc = score_predictions(data, pred)
+                    r = sc["rates"]
+                    f1.setdefault((name, model), []).append(sc["points"]["macro_f1"])
+                    rates = " | ".join(
+                        format_rate(r[key])
+                        for key in (
+                            "large_crack_detection",
+                            "false_alarm_faulty",
+                            "chaos_recognition",
+                        )
+                    )
+                    print(
+                        f"| {k} | {name} | {seed} | {model} | {sc['points']['macro_f1']:.4f} | "
+                        f"{sc['sections']['macro_f1']:.4f} | {rates} |",
+                        flush=True,
+                    )
+    finally:
+        if directory is None:
+            shutil.rmtree(root, ignore_errors=True)
+    print("\n| set | model | draws | mean point macro F1 | lowest | highest |")
+    print("|---|---|---|---|---|---|")
+    for (name, model), values in f1.items():
+        v = np.array(values)
+        print(f"| {name} | {model} | {v.size} | {v.mean():.4f} | {v.min():.4f} | {v.max():.4f} |")
+
+
 def timing() -> None:
     from scipy.spatial.distance import cdist
     from sklearn.cluster import DBSCAN
@@ -579,6 +654,8 @@ def main() -> None:
     parser.add_argument("--spectral-chaos", action="store_true")
     parser.add_argument("--ceiling", action="store_true")
     parser.add_argument("--noise-training", action="store_true")
+    parser.add_argument("--fresh", type=int, default=0, metavar="K")
+    parser.add_argument("--fresh-dir", metavar="DIR")
     parser.add_argument("--timing", action="store_true")
     args = parser.parse_args()
     warnings.filterwarnings("ignore", category=RuntimeWarning)
@@ -595,6 +672,8 @@ def main() -> None:
         chaos_ceiling()
     if args.noise_training:
         noise_training()
+    if args.fresh:
+        fresh(args.fresh, args.fresh_dir)
     if args.timing:
         timing()
 
