@@ -292,7 +292,7 @@ def test_a_periodic_section_seen_through_noise_is_never_chaotic():
         assert d.recurrence > 0.1 and d.determinism < 0.99 and d.divergence > 0.1
         assert d.tooth_locked
     assert [loose.is_chaotic(d) for d in descs] == [False, True]
-    assert loose.probability(descs[0]) <= 0.5 < loose.probability(descs[1])
+    assert loose.probability(descs[0]) < 0.01 and loose.probability(descs[1]) > 0.5
     crack, chaos = descs
     assert crack.residual_determinism > R.noise_residual_floor(crack.n_points)
     assert chaos.residual_determinism < 0.3
@@ -324,6 +324,11 @@ def test_committed_period_21_cracks_seen_through_noise_are_faulty(model):
     assert list(d.section_labels) == ["faulty", "faulty"]
     assert "chaotic" not in set(d.point_labels)
     assert all(desc.periodic_through_noise for desc in d.descriptors)
+    # residuals 1.7 and 3.2 standard deviations above the floor: a confident veto
+    assert (d.chaos_probability < 0.05).all() and (d.section_confidence > 0.9).all()
+    frame = d.sections_frame()  # what `gearfault diagnose` prints and writes
+    assert frame["periodic_through_noise"].tolist() == [True, True]
+    assert (frame["divergence"] > rule.divergence_threshold).all()
 
 
 # ---------------------------------------------------------------------------------------------

@@ -157,7 +157,15 @@ class Diagnosis:
     descriptors: tuple[R.SectionDescriptors, ...] | None
 
     def sections_frame(self) -> Any:
-        """One row per section (pandas DataFrame)."""
+        """One row per section (pandas DataFrame).
+
+        Columns: ``section``, ``label``, ``confidence``, ``fault_share`` and
+        ``chaos_probability``; in section mode also the descriptors the chaos call reads
+        (``recurrence``, ``determinism``, ``divergence``: dimensionless ratios), the
+        tooth-lock test and its residuals (``tooth_locked``, ``residual_determinism``,
+        ``periodic_through_noise``: the veto on the chaos call), ``noise`` and ``spread``
+        [phase-plane amplitude units] and ``revolution_period`` [revolutions].
+        """
         import pandas as pd
 
         frame = pd.DataFrame(
@@ -170,7 +178,17 @@ class Diagnosis:
             }
         )
         if self.descriptors is not None:
-            for key in ("recurrence", "determinism", "noise", "spread", "revolution_period"):
+            for key in (
+                "recurrence",
+                "determinism",
+                "divergence",
+                "tooth_locked",
+                "residual_determinism",
+                "periodic_through_noise",
+                "noise",
+                "spread",
+                "revolution_period",
+            ):
                 frame[key] = [getattr(d, key) for d in self.descriptors]
         return frame
 

@@ -508,7 +508,10 @@ class ChaosRule:
         )
 
     def probability(self, desc: SectionDescriptors) -> float:
-        """Smooth chaos probability, consistent with :meth:`is_chaotic` at 0.5."""
+        """Smooth chaos probability, consistent with :meth:`is_chaotic` at 0.5.
+
+        For a section that is periodic through noise, at most 0.5 and falling as its
+        residual determinism rises above the floor (at most 1.8 % at 2 standard deviations)."""
         if desc.fixed_point:
             return 0.0
         s = self.sharpness
@@ -520,6 +523,13 @@ class ChaosRule:
             s * (math.log(max(desc.divergence, _CLIP)) - math.log(self.divergence_threshold))
         )
         p = a * b * c
+        if desc.periodic_through_noise:
+            # the veto's certainty: logistic in the residual determinism's distance above its
+            # floor, 2 per standard deviation 1/√n of the noise ratio (0.5 at the floor)
+            z = (desc.residual_determinism - noise_residual_floor(desc.n_points)) * math.sqrt(
+                max(desc.n_points, 1)
+            )
+            return min(p, 0.5) * 2.0 * (1.0 - _logistic(2.0 * z))
         return max(p, 0.5) if self.is_chaotic(desc) else min(p, 0.5)
 
 
