@@ -186,13 +186,18 @@ class SectionDescriptors:
     strobe_period: int = 0
 
     @property
+    def noise_residual_margin(self) -> float:
+        """How far the residual determinism lies above :func:`noise_residual_floor`, in
+        standard deviations 1/√n of the ratio for i.i.d. noise (negative below it)."""
+        n = max(int(self.n_points), 1)
+        return (self.residual_determinism - noise_residual_floor(n)) * math.sqrt(n)
+
+    @property
     def periodic_through_noise(self) -> bool:
         """Tooth-locked, and what the phase means leave is i.i.d. noise (residual
         determinism ≥ :func:`noise_residual_floor`): a motion that repeats every P
         revolutions, seen through measurement noise — never chaotic (:class:`ChaosRule`)."""
-        return self.tooth_locked and self.residual_determinism >= noise_residual_floor(
-            self.n_points
-        )
+        return self.tooth_locked and self.noise_residual_margin >= 0.0
 
     def as_dict(self) -> dict[str, float]:
         """The descriptors as ``{name: value}``."""
@@ -524,12 +529,9 @@ class ChaosRule:
         )
         p = a * b * c
         if desc.periodic_through_noise:
-            # the veto's certainty: logistic in the residual determinism's distance above its
-            # floor, 2 per standard deviation 1/√n of the noise ratio (0.5 at the floor)
-            z = (desc.residual_determinism - noise_residual_floor(desc.n_points)) * math.sqrt(
-                max(desc.n_points, 1)
-            )
-            return min(p, 0.5) * 2.0 * (1.0 - _logistic(2.0 * z))
+            # the veto's certainty: logistic in its margin, 2 per standard deviation (0.5 at
+            # the floor)
+            return min(p, 0.5) * 2.0 * (1.0 - _logistic(2.0 * desc.noise_residual_margin))
         return max(p, 0.5) if self.is_chaotic(desc) else min(p, 0.5)
 
 
