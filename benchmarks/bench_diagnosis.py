@@ -36,11 +36,12 @@
     Training with noisy copies of the reference set (20–40 dB added): the whole HDBSCAN
     diagnoser, or only its chaos rule, fitted on the augmented set; scored on the three
     held-out sets (what noise robustness costs on clean data).
-``python benchmarks/bench_diagnosis.py --fresh K [--fresh-dir DIR]``
-    K further draws of each held-out recipe (draw k of recipe i = operating, depth, noise has
-    seed 720 240 518 + 3 (k − 1) + i: the fresh draws of sessions 12 and 13), generated into
-    DIR (kept and reused when given; a temporary directory otherwise) and scored with both
-    committed reference models: how far the committed held-out scores carry.
+``python benchmarks/bench_diagnosis.py --fresh K [--first-draw J] [--fresh-dir DIR]``
+    K further draws of each held-out recipe, draws J … J + K − 1 (J = 1 by default; draw k
+    of recipe i = operating, depth, noise has seed 720 240 518 + 3 (k − 1) + i: draws 1–3
+    are those of sessions 12 and 13, 4–10 those of session 14), generated into DIR (kept and
+    reused when given; a temporary directory otherwise) and scored with both committed
+    reference models: how far the committed held-out scores carry.
 ``python benchmarks/bench_diagnosis.py --timing``
     Fit/predict timings on the reference set, and the per-section DBSCAN against
     scikit-learn's on the same averaged revolutions (same-run ratio).
@@ -511,7 +512,7 @@ FRESH_SEED = 720_240_518
 """Seed of the first fresh draw of ``heldout_operating`` (:func:`fresh`)."""
 
 
-def fresh(draws: int, directory: str | None) -> None:
+def fresh(draws: int, directory: str | None, first: int = 1) -> None:
     import dataclasses
     import shutil
     import tempfile
@@ -538,7 +539,7 @@ def fresh(draws: int, directory: str | None) -> None:
     print("|---|---|---|---|---|---|---|---|---|")
     f1: dict[tuple[str, str], list[float]] = {}
     try:
-        for k in range(1, draws + 1):
+        for k in range(first, first + draws):
             for i, name in enumerate(names):
                 seed = FRESH_SEED + 3 * (k - 1) + i
                 recipe = load_recipe(DATASETS / f"{name}.toml")
@@ -570,11 +571,15 @@ def fresh(draws: int, directory: str | None) -> None:
     finally:
         if directory is None:
             shutil.rmtree(root, ignore_errors=True)
-    print("\n| set | model | draws | mean point macro F1 | lowest | highest |")
-    print("|---|---|---|---|---|---|")
+    print("\n| set | model | draws | mean point macro F1 | sd | lowest | highest |")
+    print("|---|---|---|---|---|---|---|")
     for (name, model), values in f1.items():
         v = np.array(values)
-        print(f"| {name} | {model} | {v.size} | {v.mean():.4f} | {v.min():.4f} | {v.max():.4f} |")
+        sd = float(v.std(ddof=1)) if v.size > 1 else float("nan")
+        print(
+            f"| {name} | {model} | {v.size} | {v.mean():.4f} | {sd:.4f} | {v.min():.4f} | "
+            f"{v.max():.4f} |"
+        )
 
 
 def timing() -> None:
@@ -655,6 +660,7 @@ def main() -> None:
     parser.add_argument("--ceiling", action="store_true")
     parser.add_argument("--noise-training", action="store_true")
     parser.add_argument("--fresh", type=int, default=0, metavar="K")
+    parser.add_argument("--first-draw", type=int, default=1, metavar="J")
     parser.add_argument("--fresh-dir", metavar="DIR")
     parser.add_argument("--timing", action="store_true")
     args = parser.parse_args()
@@ -673,7 +679,9 @@ def main() -> None:
     if args.noise_training:
         noise_training()
     if args.fresh:
-        fresh(args.fresh, args.fresh_dir)
+        if args.first_draw < 1:
+            parser.error(f"--first-draw must be ≥ 1, got {args.first_draw}")
+        fresh(args.fresh, args.fresh_dir, args.first_draw)
     if args.timing:
         timing()
 
