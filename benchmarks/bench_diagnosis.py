@@ -450,18 +450,30 @@ def chaos_ceiling() -> None:
             )
 
 
-def _scores(est: Any, data: Any) -> str:
-    from gearfault.diagnosis.evaluate import Prediction, format_rate, score_predictions
+def _score(est: Any, data: Any) -> dict[str, Any]:
+    """Every metric of ``est``'s diagnosis of ``data`` (:func:`score_predictions`)."""
+    from gearfault.diagnosis.evaluate import Prediction, score_predictions
 
     d = est.diagnose(data.X, data.groups)
-    s = score_predictions(
+    return score_predictions(
         data, Prediction(d.point_labels, np.asarray(d.section_ids, np.int64), d.section_labels)
     )
-    r = s["rates"]
-    return (
-        f"{s['points']['macro_f1']:.3f} | {format_rate(r['large_crack_detection'])} | "
-        f"{format_rate(r['false_alarm_faulty'])} | {format_rate(r['chaos_recognition'])}"
+
+
+def _target_rates(scores: dict[str, Any]) -> str:
+    """q ≥ 1 mm found, false alarms and chaos recognised, as table cells."""
+    from gearfault.diagnosis.evaluate import format_rate
+
+    r = scores["rates"]
+    return " | ".join(
+        format_rate(r[key])
+        for key in ("large_crack_detection", "false_alarm_faulty", "chaos_recognition")
     )
+
+
+def _scores(est: Any, data: Any) -> str:
+    s = _score(est, data)
+    return f"{s['points']['macro_f1']:.3f} | {_target_rates(s)}"
 
 
 def noise_training() -> None:
@@ -517,12 +529,7 @@ def fresh(draws: int, directory: str | None, first: int = 1) -> None:
     import shutil
     import tempfile
 
-    from gearfault.diagnosis.evaluate import (
-        Prediction,
-        format_rate,
-        load_sections,
-        score_predictions,
-    )
+    from gearfault.diagnosis.evaluate import load_sections
     from gearfault.diagnosis.modelfile import load_model
     from gearfault.simulator.dataset import generate_dataset
     from gearfault.simulator.recipe import load_recipe
@@ -548,24 +555,11 @@ def fresh(draws: int, directory: str | None, first: int = 1) -> None:
                 generate_dataset(recipe, out, progress=False)
                 data = load_sections(out)
                 for model, est in models.items():
-                    d = est.diagnose(data.X, data.groups)
-                    pred = Prediction(
-                        d.point_labels, np.asarray(d.section_ids, np.int64), d.section_labels
-                    )
-                    sc = score_predictions(data, pred)
-                    r = sc["rates"]
+                    sc = _score(est, data)
                     f1.setdefault((name, model), []).append(sc["points"]["macro_f1"])
-                    rates = " | ".join(
-                        format_rate(r[key])
-                        for key in (
-                            "large_crack_detection",
-                            "false_alarm_faulty",
-                            "chaos_recognition",
-                        )
-                    )
                     print(
                         f"| {k} | {name} | {seed} | {model} | {sc['points']['macro_f1']:.4f} | "
-                        f"{sc['sections']['macro_f1']:.4f} | {rates} |",
+                        f"{sc['sections']['macro_f1']:.4f} | {_target_rates(sc)} |",
                         flush=True,
                     )
     finally:
@@ -678,6 +672,8 @@ def main() -> None:
         chaos_ceiling()
     if args.noise_training:
         noise_training()
+    if args.fresh < 0:
+        parser.error(f"--fresh must be ≥ 0 draws, got {args.fresh}")
     if args.fresh:
         if args.first_draw < 1:
             parser.error(f"--first-draw must be ≥ 1, got {args.first_draw}")
