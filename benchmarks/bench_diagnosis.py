@@ -32,6 +32,15 @@
     estimates (median, the most relaxed phases) in units of the section's spread; and the
     chaos rule's thresholds fitted on each held-out set itself (the best any thresholds of
     the three descriptors can do there) against the committed ones.
+``python benchmarks/bench_diagnosis.py --boundary``
+    Where the per-point boundary inside a cracked section is lost: on the tooth-locked
+    one-revolution sections of cracked regular runs with a period-1 healthy twin, the phases
+    judged wrong (truth: most of the phase's points labelled fault) by the committed HDBSCAN
+    rule, and by "farther than the labels' threshold from a centre" with the centre the
+    rule's (the median of the phases it calls periodic) or the twin's state, and the unit the
+    labels' (the twin's extent per coordinate, from re-simulating the twins) or the one a
+    section gives (2 × its phase-plane amplitude per coordinate, of the twin's section: a
+    healthy baseline section at the same operating point).
 ``python benchmarks/bench_diagnosis.py --noise-training``
     Training with noisy copies of the reference set (20–40 dB added): the whole HDBSCAN
     diagnoser, or only its chaos rule, fitted on the augmented set; scored on the three
@@ -50,6 +59,7 @@
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import time
 import warnings
@@ -412,6 +422,135 @@ def ceiling() -> None:
             print(f"| {name} | {how} | {np.median(vals):.2f} |")
 
 
+RATIO_EDGES = (0.25, 0.5, 0.8, 1.0, 1.25, 2.0, 4.0)
+"""Bins of a phase's twin distance over its run's fault threshold (:func:`boundary`)."""
+
+
+def boundary() -> None:
+    import json
+
+    from joblib import Parallel, delayed
+
+    from gearfault.diagnosis.evaluate import load_sections
+    from gearfault.diagnosis.modelfile import load_model
+    from gearfault.diagnosis.scaling import phase_plane_scale
+    from gearfault.simulator.dataset import load_dataset, simulate_run
+    from gearfault.simulator.recipe import recipe_from_dict
+
+    est = load_model(ROOT / "models" / "reference-hdbscan").estimator
+    eps, z = float(est.eps_), int(est.strobes_per_revolution)
+    ways = (
+        ("committed rule", None, None),
+        ("rule's centre, twin's extent", "rule", "extent"),
+        ("twin's state, rule's metric and Eps", "twin", "eps"),
+        ("twin's state, twin's extent", "twin", "extent"),
+        ("twin's state, 2 × its section's amplitude", "twin", "section"),
+    )
+    from sklearn.metrics import f1_score
+
+    print("phases judged wrong (20 points each) / the set's point macro F1 with those phases so\n")
+    shares: list[list[str]] = []
+    names: list[str] = []
+    units: list[str] = []
+    print("| set | sections | phases | " + " | ".join(w[0] for w in ways) + " |")
+    print("|---|---|---|" + "---|" * len(ways))
+    for name in ("reference", "heldout_operating", "heldout_depth"):
+        data = load_sections(DATASETS / name)
+        manifest = json.loads((DATASETS / name / "manifest.json").read_text())
+        recipe = recipe_from_dict(manifest["recipe"])
+        twins = {s.run_id: s for s in recipe.plan() if s.twin_run_id == s.run_id}
+        done = Parallel(n_jobs=2)(delayed(simulate_run)(recipe, s) for s in twins.values())
+        extent = {r.spec.run_id: np.asarray(r.scale) for r in done if r.ok}
+        errors = np.zeros(len(ways), dtype=np.int64)
+        sections = 0
+        points = load_dataset(DATASETS / name).points
+        points = points[points["section"] == data.section].sort_values(
+            ["run_id", "strobe"], kind="stable"
+        )
+        twin_distance = points["twin_distance"].to_numpy(dtype=np.float64)
+        ratio_calls: list[tuple[float, bool]] = []
+        unit_ratio: list[Any] = []
+        diag = est.diagnose(data.X, data.groups)
+        called = dict(zip(diag.section_ids, diag.section_labels, strict=True))
+        relabelled = [np.asarray(diag.point_labels).copy() for _ in ways]
+        for rid, run in data.runs.iterrows():
+            twin = int(run["twin_run_id"])
+            if run["run_label"] == "chaotic" or not bool(run["cracked"]) or twin not in extent:
+                continue
+            if int(data.runs.loc[twin, "period"]) != 1:
+                continue
+            rows = data.groups == rid
+            prep = est._prepare(data.X[rows])
+            if prep.avg.points.shape[0] != z or not prep.avg.tooth_locked:
+                continue
+            res = est._phase_result(prep, eps, est.noise_eps_)
+            if res.distance is None:
+                continue
+            sections += 1
+            centre, scale = phase_plane_scale(data.X[rows], float(est.rate_))
+            means = prep.avg.points * scale + centre  # phase means [section units]
+            twin_points = data.X[data.groups == twin]
+            state = twin_points.mean(axis=0)
+            periodic = ~res.fault
+            rule_centre = np.median(means[periodic] if periodic.any() else means, axis=0)
+            labels = data.y[rows]
+            truth = np.array(
+                [np.mean(labels[prep.avg.phase == k] == "fault") > 0.5 for k in range(z)]
+            )
+            threshold = float(run["fault_threshold"])
+            for k in range(z):
+                ratio = np.median(twin_distance[rows][prep.avg.phase == k]) / threshold
+                ratio_calls.append((float(ratio), bool(res.fault[k])))
+            _, twin_scale = phase_plane_scale(twin_points, float(est.rate_))
+            unit_ratio.append(extent[twin] / (2.0 * twin_scale))
+            for i, (_, where, unit) in enumerate(ways):
+                if where is None:
+                    flags = res.fault
+                else:
+                    c = rule_centre if where == "rule" else state
+                    if unit == "eps":
+                        flags = np.hypot(*((means - c) / scale).T) > eps
+                    else:
+                        e = extent[twin] if unit == "extent" else 2.0 * twin_scale
+                        flags = (np.abs(means - c) / e).max(axis=1) > threshold
+                errors[i] += int(np.count_nonzero(flags != truth))
+                if called[rid] != "chaotic":
+                    relabelled[i][rows] = np.where(flags, "fault", "periodic")[prep.avg.phase]
+        f1 = [float(f1_score(data.y, lab, average="macro")) for lab in relabelled]
+        cells = " | ".join(f"{int(e)} / {f:.4f}" for e, f in zip(errors, f1, strict=True))
+        print(f"| {name} | {sections} | {sections * z} | {cells} |")
+        ratios, calls = (np.array(v) for v in zip(*ratio_calls, strict=True))
+        bins = np.digitize(ratios, RATIO_EDGES)
+        shares.append(
+            [
+                f"{calls[bins == b].mean():.1%} of {int((bins == b).sum())}"
+                for b in range(len(RATIO_EDGES) + 1)
+            ]
+        )
+        names.append(name)
+        log_ratio = np.log(np.array(unit_ratio))
+        units.append(
+            " | ".join(
+                f"{np.exp(np.median(log_ratio[:, j])):.3f} / {log_ratio[:, j].std():.3f}"
+                for j in range(log_ratio.shape[1])
+            )
+        )
+    edges = [f"{a:g}" for a in RATIO_EDGES]
+    heads = [f"< {edges[0]}", *(f"{a}–{b}" for a, b in itertools.pairwise(edges)), f"≥ {edges[-1]}"]
+    print(
+        "\nphases the committed rule calls fault, by median twin distance / its run's threshold\n"
+    )
+    print("| set | " + " | ".join(heads) + " |")
+    print("|---|" + "---|" * (len(RATIO_EDGES) + 1))
+    for name, row in zip(names, shares, strict=True):
+        print(f"| {name} | " + " | ".join(row) + " |")
+    print("\nthe twin's extent over 2 × its section's phase-plane amplitude: median / log-sd\n")
+    print("| set | position | velocity |")
+    print("|---|---|---|")
+    for name, cells in zip(names, units, strict=True):
+        print(f"| {name} | {cells} |")
+
+
 def chaos_ceiling() -> None:
     """The committed chaos rule against the same rule fitted on each held-out set itself."""
     from gearfault.diagnosis.evaluate import load_sections
@@ -652,6 +791,7 @@ def main() -> None:
     parser.add_argument("--detectability", action="store_true")
     parser.add_argument("--spectral-chaos", action="store_true")
     parser.add_argument("--ceiling", action="store_true")
+    parser.add_argument("--boundary", action="store_true")
     parser.add_argument("--noise-training", action="store_true")
     parser.add_argument("--fresh", type=int, default=0, metavar="K")
     parser.add_argument("--first-draw", type=int, default=1, metavar="J")
@@ -670,6 +810,8 @@ def main() -> None:
     if args.ceiling:
         ceiling()
         chaos_ceiling()
+    if args.boundary:
+        boundary()
     if args.noise_training:
         noise_training()
     if args.fresh < 0:
