@@ -41,6 +41,13 @@
     labels' (the twin's extent per coordinate, from re-simulating the twins) or the one a
     section gives (2 × its phase-plane amplitude per coordinate, of the twin's section: a
     healthy baseline section at the same operating point).
+``python benchmarks/bench_diagnosis.py --calibration [--fresh-dir DIR]``
+    What the confidences mean: per held-out set (the committed ones, and the fresh draws
+    found in DIR) and model, the share of right labels in bins of the point and section
+    confidence, the expected calibration error (ECE, those bins) and the Brier score of
+    "the label is right", as they are and through one isotonic map per kind (points,
+    sections) fitted on the reference set's own diagnosis (what calibrating on training data
+    would give).
 ``python benchmarks/bench_diagnosis.py --noise-training``
     Training with noisy copies of the reference set (20–40 dB added): the whole HDBSCAN
     diagnoser, or only its chaos rule, fitted on the augmented set; scored on the three
@@ -551,6 +558,77 @@ def boundary() -> None:
         print(f"| {name} | {cells} |")
 
 
+CONFIDENCE_EDGES = (0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.99)
+"""Bins of a confidence (:func:`calibration`); below the first, above the last."""
+
+
+def _reliability(confidence: Any, right: Any) -> tuple[float, float, list[str]]:
+    """ECE over :data:`CONFIDENCE_EDGES` bins, Brier score, and "right / n" per bin."""
+    bins = np.digitize(confidence, CONFIDENCE_EDGES)
+    ece, cells = 0.0, []
+    for b in range(len(CONFIDENCE_EDGES) + 1):
+        sel = bins == b
+        if not sel.any():
+            cells.append("–")
+            continue
+        ece += float(sel.mean()) * abs(float(confidence[sel].mean()) - float(right[sel].mean()))
+        cells.append(f"{right[sel].mean():.3f} of {int(sel.sum())}")
+    brier = float(np.mean((confidence - right) ** 2))
+    return ece, brier, cells
+
+
+def _judged(est: Any, data: Any) -> dict[str, tuple[Any, Any]]:
+    """(confidence, label right) of every point and every section of ``est``'s diagnosis."""
+    d = est.diagnose(data.X, data.groups)
+    truth = data.runs.loc[np.asarray(d.section_ids), "run_label"].to_numpy()
+    return {
+        "points": (np.asarray(d.point_confidence), np.asarray(d.point_labels) == data.y),
+        "sections": (np.asarray(d.section_confidence), np.asarray(d.section_labels) == truth),
+    }
+
+
+def calibration(directory: str | None) -> None:
+    from sklearn.isotonic import IsotonicRegression
+
+    from gearfault.diagnosis.evaluate import load_sections
+    from gearfault.diagnosis.modelfile import load_model
+
+    paths = [DATASETS / n for n in ("heldout_operating", "heldout_depth", "heldout_noise")]
+    if directory:
+        paths += sorted(Path(directory).glob("fresh*_heldout_*"))
+    edges = [f"{e:g}" for e in CONFIDENCE_EDGES]
+    heads = [f"< {edges[0]}", *(f"{a}–{b}" for a, b in itertools.pairwise(edges)), f"≥ {edges[-1]}"]
+    reliability, summary = [], []
+    for model in ("hdbscan", "dbscan"):
+        est = load_model(ROOT / "models" / f"reference-{model}").estimator
+
+        maps = {
+            kind: IsotonicRegression(y_min=0.0, y_max=1.0, out_of_bounds="clip").fit(
+                conf, right.astype(np.float64)
+            )
+            for kind, (conf, right) in _judged(est, load_sections(DATASETS / "reference")).items()
+        }
+        for path in paths:
+            for kind, (conf, right) in _judged(est, load_sections(path)).items():
+                ece, brier, cells = _reliability(conf, right)
+                ece_c, brier_c, _ = _reliability(maps[kind].predict(conf), right)
+                reliability.append(
+                    f"| {path.name} | {model} | {kind} | " + " | ".join(cells) + " |"
+                )
+                summary.append(
+                    f"| {path.name} | {model} | {kind} | {ece:.4f} → {ece_c:.4f} | "
+                    f"{brier:.4f} → {brier_c:.4f} |"
+                )
+    print("share of right labels by confidence (right share of n)\n")
+    print("| set | model | kind | " + " | ".join(heads) + " |")
+    print("|---|---|---|" + "---|" * len(heads))
+    print("\n".join(reliability))
+    print("\nas they are → through the isotonic map fitted on the reference set\n")
+    print("| set | model | kind | ECE | Brier |")
+    print("|---|---|---|---|---|")
+    print("\n".join(summary))
+
+
 def chaos_ceiling() -> None:
     """The committed chaos rule against the same rule fitted on each held-out set itself."""
     from gearfault.diagnosis.evaluate import load_sections
@@ -792,6 +870,7 @@ def main() -> None:
     parser.add_argument("--spectral-chaos", action="store_true")
     parser.add_argument("--ceiling", action="store_true")
     parser.add_argument("--boundary", action="store_true")
+    parser.add_argument("--calibration", action="store_true")
     parser.add_argument("--noise-training", action="store_true")
     parser.add_argument("--fresh", type=int, default=0, metavar="K")
     parser.add_argument("--first-draw", type=int, default=1, metavar="J")
@@ -812,6 +891,8 @@ def main() -> None:
         chaos_ceiling()
     if args.boundary:
         boundary()
+    if args.calibration:
+        calibration(args.fresh_dir)
     if args.noise_training:
         noise_training()
     if args.fresh < 0:

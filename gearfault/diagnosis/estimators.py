@@ -128,7 +128,10 @@ class Diagnosis:
     point_labels : ndarray of str, shape (n,)
         ``periodic`` / ``fault`` / ``chaotic`` per point.
     point_confidence : ndarray, shape (n,)
-        Confidence of every point label, in [0, 1].
+        Confidence of every point label, in [0, 1]: a score that orders the labels by how
+        sure the rule is, not a calibrated probability (on clean held-out sets the points at
+        ≥ 0.99 are right 94–98 % of the time, at 25–35 dB of unseen noise 82–88 %;
+        ``benchmarks/bench_diagnosis.py --calibration``).
     point_cluster : ndarray of int, shape (n,)
         Cluster id of the point's phase within its section (−1: outside every cluster; −2:
         chaotic section or reference mode, not clustered).
@@ -137,7 +140,8 @@ class Diagnosis:
     section_labels : ndarray of str, shape (n_sections,)
         ``healthy`` / ``faulty`` / ``chaotic``.
     section_confidence : ndarray, shape (n_sections,)
-        In [0, 1].
+        In [0, 1]; a score as ``point_confidence`` (sections at ≥ 0.99: right 94–98 % of
+        the time on clean held-out sets, 75–82 % at 25–35 dB).
     fault_share : ndarray, shape (n_sections,)
         Share of fault points (``nan`` for chaotic sections).
     chaos_probability : ndarray, shape (n_sections,)
