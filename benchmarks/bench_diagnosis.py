@@ -40,7 +40,8 @@
     rule's (the median of the phases it calls periodic) or the twin's state, and the unit the
     labels' (the twin's extent per coordinate, from re-simulating the twins) or the one a
     section gives (2 × its phase-plane amplitude per coordinate, of the twin's section: a
-    healthy baseline section at the same operating point).
+    healthy baseline section at the same operating point); the twin's state is the mean of
+    its stored (measured) mesh-section points, and every way keeps the model's crack-arc rule.
 ``python benchmarks/bench_diagnosis.py --calibration [--fresh-dir DIR]``
     What the confidences mean: per held-out set (the committed ones, and the fresh draws
     found in DIR) and model, the share of right labels in bins of the point and section
@@ -438,6 +439,7 @@ def boundary() -> None:
 
     from joblib import Parallel, delayed
 
+    from gearfault.diagnosis.estimators import crack_arc_phases
     from gearfault.diagnosis.evaluate import load_sections
     from gearfault.diagnosis.modelfile import load_model
     from gearfault.diagnosis.scaling import phase_plane_scale
@@ -471,9 +473,9 @@ def boundary() -> None:
         errors = np.zeros(len(ways), dtype=np.int64)
         sections = 0
         points = load_dataset(DATASETS / name).points
-        points = points[points["section"] == data.section].sort_values(
-            ["run_id", "strobe"], kind="stable"
-        )
+        points = points[
+            (points["section"] == data.section) & points["run_id"].isin(data.runs.index)
+        ].sort_values(["run_id", "strobe"], kind="stable")  # the rows of load_sections
         twin_distance = points["twin_distance"].to_numpy(dtype=np.float64)
         ratio_calls: list[tuple[float, bool]] = []
         unit_ratio: list[Any] = []
@@ -516,21 +518,29 @@ def boundary() -> None:
                 else:
                     c = rule_centre if where == "rule" else state
                     if unit == "eps":
-                        flags = np.hypot(*((means - c) / scale).T) > eps
+                        dist = np.hypot(*((means - c) / scale).T)
+                        flags = dist > eps
                     else:
                         e = extent[twin] if unit == "extent" else 2.0 * twin_scale
-                        flags = (np.abs(means - c) / e).max(axis=1) > threshold
+                        dist = (np.abs(means - c) / e).max(axis=1)
+                        flags = dist > threshold
+                    if est.crack_arc:  # the model's own arc rule, as in its column
+                        flags = crack_arc_phases(flags, dist)
                 errors[i] += int(np.count_nonzero(flags != truth))
                 if called[rid] != "chaotic":
                     relabelled[i][rows] = np.where(flags, "fault", "periodic")[prep.avg.phase]
         f1 = [float(f1_score(data.y, lab, average="macro")) for lab in relabelled]
         cells = " | ".join(f"{int(e)} / {f:.4f}" for e, f in zip(errors, f1, strict=True))
         print(f"| {name} | {sections} | {sections * z} | {cells} |")
+        if not ratio_calls:
+            continue
         ratios, calls = (np.array(v) for v in zip(*ratio_calls, strict=True))
-        bins = np.digitize(ratios, RATIO_EDGES)
+        bins = np.digitize(ratios, RATIO_EDGES, right=True)  # the labels: fault iff above
         shares.append(
             [
                 f"{calls[bins == b].mean():.1%} of {int((bins == b).sum())}"
+                if (bins == b).any()
+                else "–"
                 for b in range(len(RATIO_EDGES) + 1)
             ]
         )
@@ -543,7 +553,7 @@ def boundary() -> None:
             )
         )
     edges = [f"{a:g}" for a in RATIO_EDGES]
-    heads = [f"< {edges[0]}", *(f"{a}–{b}" for a, b in itertools.pairwise(edges)), f"≥ {edges[-1]}"]
+    heads = [f"≤ {edges[0]}", *(f"{a}–{b}" for a, b in itertools.pairwise(edges)), f"> {edges[-1]}"]
     print(
         "\nphases the committed rule calls fault, by median twin distance / its run's threshold\n"
     )
@@ -572,7 +582,7 @@ def _reliability(confidence: Any, right: Any) -> tuple[float, float, list[str]]:
             cells.append("–")
             continue
         ece += float(sel.mean()) * abs(float(confidence[sel].mean()) - float(right[sel].mean()))
-        cells.append(f"{right[sel].mean():.3f} of {int(sel.sum())}")
+        cells.append(f"{int(right[sel].sum())}/{int(sel.sum())}")
     brier = float(np.mean((confidence - right) ** 2))
     return ece, brier, cells
 
@@ -619,7 +629,7 @@ def calibration(directory: str | None) -> None:
                     f"| {path.name} | {model} | {kind} | {ece:.4f} → {ece_c:.4f} | "
                     f"{brier:.4f} → {brier_c:.4f} |"
                 )
-    print("share of right labels by confidence (right share of n)\n")
+    print("right labels / labels, by confidence\n")
     print("| set | model | kind | " + " | ".join(heads) + " |")
     print("|---|---|---|" + "---|" * len(heads))
     print("\n".join(reliability))
@@ -891,8 +901,6 @@ def main() -> None:
         chaos_ceiling()
     if args.boundary:
         boundary()
-    if args.calibration:
-        calibration(args.fresh_dir)
     if args.noise_training:
         noise_training()
     if args.fresh < 0:
@@ -901,6 +909,10 @@ def main() -> None:
         if args.first_draw < 1:
             parser.error(f"--first-draw must be ≥ 1, got {args.first_draw}")
         fresh(args.fresh, args.fresh_dir, args.first_draw)
+    if args.calibration:  # after --fresh, so that it sees the draws just made
+        if args.fresh_dir and not any(Path(args.fresh_dir).glob("fresh*_heldout_*")):
+            parser.error(f"--fresh-dir {args.fresh_dir} holds no fresh*_heldout_* sets")
+        calibration(args.fresh_dir)
     if args.timing:
         timing()
 
