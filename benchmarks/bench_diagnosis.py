@@ -44,8 +44,8 @@
     its stored (measured) mesh-section points, and every way keeps the model's crack-arc rule.
 ``python benchmarks/bench_diagnosis.py --calibration [--fresh-dir DIR]``
     What the confidences mean: per held-out set (the committed ones, and the fresh draws
-    found in DIR) and model, the share of right labels in bins of the point and section
-    confidence, the expected calibration error (ECE, those bins) and the Brier score of
+    found in DIR) and model, the right labels over all labels in bins of the point and
+    section confidence, the expected calibration error (ECE, those bins) and the Brier score of
     "the label is right", as they are and through one isotonic map per kind (points,
     sections) fitted on the reference set's own diagnosis (what calibrating on training data
     would give).
@@ -438,6 +438,7 @@ def boundary() -> None:
     import json
 
     from joblib import Parallel, delayed
+    from sklearn.metrics import f1_score
 
     from gearfault.diagnosis.estimators import crack_arc_phases
     from gearfault.diagnosis.evaluate import load_sections
@@ -455,8 +456,6 @@ def boundary() -> None:
         ("twin's state, twin's extent", "twin", "extent"),
         ("twin's state, 2 × its section's amplitude", "twin", "section"),
     )
-    from sklearn.metrics import f1_score
-
     print("phases judged wrong (20 points each) / the set's point macro F1 with those phases so\n")
     shares: list[list[str]] = []
     names: list[str] = []
@@ -611,7 +610,6 @@ def calibration(directory: str | None) -> None:
     reliability, summary = [], []
     for model in ("hdbscan", "dbscan"):
         est = load_model(ROOT / "models" / f"reference-{model}").estimator
-
         maps = {
             kind: IsotonicRegression(y_min=0.0, y_max=1.0, out_of_bounds="clip").fit(
                 conf, right.astype(np.float64)
