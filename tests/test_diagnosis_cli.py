@@ -350,7 +350,7 @@ def test_the_gate_also_bars_the_section_calls(
     """A model whose section-fault share was raised to 0.5 keeps every point label, so the point
     bar passed it (0.9484) while it found 48 instead of 76 of the 78 deep cracks (the sets of
     plan scheme 1; on the redrawn ones, since session 13, 0.9495, and 55 instead of 77 of the
-    89 faulty runs)."""
+    89 faulty runs; since the relaxation centre, session 16, 0.9539 with section F1 0.8760)."""
     from gearfault.diagnosis.modelfile import save_model
 
     committed = load_model(ROOT / "models" / "reference-hdbscan")
@@ -358,12 +358,12 @@ def test_the_gate_also_bars_the_section_calls(
     est.section_fault_share_ = 0.5
     broken = tmp_path / "broken"
     save_model(broken, est, input_spec=committed.input, card=committed.card)
-    argv = ["evaluate", "--model", str(broken), "--data", str(HELDOUT), "--min-macro-f1", "0.939"]
+    argv = ["evaluate", "--model", str(broken), "--data", str(HELDOUT), "--min-macro-f1", "0.943"]
     assert main(argv) == 0  # the point bar of .ci/run alone lets it through
     out = capsys.readouterr().out
-    assert "HDBSCAN point macro F1 (lowest over parts): 0.9495" in out
+    assert "HDBSCAN point macro F1 (lowest over parts): 0.9539" in out
     section = float(out.split("HDBSCAN section macro F1 (lowest over parts): ")[1].split()[0])
-    assert section < 0.88  # 0.8720; 0.9492 for the committed model
+    assert section < 0.88  # 0.8760; 0.9492 for the committed model
     assert main([*argv, "--min-section-macro-f1", "0.939"]) == 1
     err = capsys.readouterr().err
     assert f"HDBSCAN section macro F1 {section:.4f} is below the bar 0.9390" in err

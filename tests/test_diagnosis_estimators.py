@@ -813,3 +813,177 @@ def test_a_section_shorter_than_two_revolutions_is_refused():
     assert est.predict(one[: 2 * Z]).shape == (2 * Z,)
     with pytest.raises(ValueError, match=rf"has {2 * Z - 1} samples .* at least {2 * Z} points"):
         est.predict(one[: 2 * Z - 1])
+
+
+# ---------------------------------------------------------------------------------------------
+# the relaxation centre: the healthy state a cracked revolution relaxes towards
+# ---------------------------------------------------------------------------------------------
+def two_mode_relaxation(
+    state: np.ndarray, decays: tuple[float, float], turns: tuple[float, float], n: int = Z
+) -> np.ndarray:
+    """Phase means of a linear 4-state relaxation seen in two coordinates, about ``state``.
+
+    Two damped rotating modes (decay per strobe, turn [rad] per strobe), observed through a
+    fixed 2 × 4 matrix: the exact form of a perturbation of a periodic orbit under its
+    one-period map, which :func:`relaxation_centre`'s order-2 recurrence represents.
+    """
+    blocks = [
+        r * np.array([[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]])
+        for r, t in zip(decays, turns, strict=True)
+    ]
+    step = np.zeros((4, 4))
+    step[:2, :2], step[2:, 2:] = blocks
+    observe = np.array([[1.0, 0.3, -0.7, 0.2], [0.1, 1.0, 0.4, 0.9]])
+    x = np.array([1.0, 0.0, 0.0, 1.0])
+    out = []
+    for _ in range(n):
+        out.append(state + observe @ x)
+        x = step @ x
+    return np.array(out)
+
+
+def test_relaxation_centre_is_the_fixed_point_of_the_relaxation():
+    """The fixed point of the fitted recurrence is the state the phases relax towards, to
+    rounding, whatever the phases where the cracked tooth meshes hold; the section's median
+    and its most relaxed phase are far from it."""
+    state = np.array([0.12, -0.35])
+    means = two_mode_relaxation(state, (0.85, 0.6), (0.35, 1.9))
+    # the cracked tooth meshes in the last three phases before the farthest (phase 0)
+    rng = np.random.default_rng(5)
+    means[-3:] = state + rng.normal(scale=0.4, size=(3, 2))
+    centre = R.relaxation_centre(means)
+    assert centre is not None
+    np.testing.assert_allclose(centre, state, atol=1e-9)
+    assert np.abs(np.median(means, axis=0) - state).max() > 0.01
+    assert np.abs(means[-4] - state).max() > 0.01  # the most relaxed phase
+    # the phases in strobe order may start anywhere in the revolution
+    np.testing.assert_allclose(R.relaxation_centre(np.roll(means, 7, axis=0)), state, atol=1e-9)
+
+
+def test_relaxation_centre_says_when_it_cannot_tell():
+    state = np.array([0.1, 0.2])
+    growing = two_mode_relaxation(state, (1.15, 1.25), (0.3, 1.2))
+    assert R.relaxation_centre(growing) is None
+    line = state + np.outer(0.8 ** np.arange(Z), [1.0, 1.0])  # relaxing along one line
+    assert R.relaxation_centre(line) is None
+    # 6 phases, 4 forced: 2 free, too few for any order (order 1 needs 4 for its 3 unknowns)
+    short = two_mode_relaxation(state, (0.8, 0.5), (0.3, 1.2), n=6)
+    assert R.relaxation_centre(short) is None
+    assert R.relaxation_centre(short, forced_phases=1, order=1) is not None
+    with pytest.raises(ValueError, match=r"phase_means must be 2-D \(got shape \(21,\)\)"):
+        R.relaxation_centre(np.zeros(Z))
+    with pytest.raises(ValueError, match=r"forced_phases \(0\) and order \(2\) ≥ 1"):
+        R.relaxation_centre(line, forced_phases=0)
+
+
+def spiral_offsets(first: float, ratio: float, turn: float = 0.4) -> np.ndarray:
+    """Per-tooth deviations [A] of a crack at tooth 0 that relaxes turning in the phase plane."""
+    j = np.arange(Z)
+    return (first * ratio**j)[:, None] * np.column_stack([np.cos(turn * j), np.sin(turn * j)])
+
+
+def spiral_section(offsets: np.ndarray, noise_a: float = 0.0, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    u = np.tile(offsets, (REVS, 1)) + noise_a * rng.normal(size=(REVS * Z, 2))
+    return CENTRE + u * np.array([AMPLITUDE, OMEGA * AMPLITUDE])
+
+
+def labelled_training(crack_noise_a: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Healthy sections plus one labelled crack (fault where its tooth is > 2e-3 A off)."""
+    X, g = healthy_training()
+    offsets = spiral_offsets(0.04, 0.75)
+    crack = spiral_section(offsets, crack_noise_a, seed=11)
+    fault = np.hypot(*offsets.T) > 2e-3
+    y = np.concatenate(
+        [np.full(X.shape[0], "periodic"), np.tile(np.where(fault, "fault", "periodic"), REVS)]
+    )
+    return np.vstack([X, crack]), np.concatenate([g, np.full(crack.shape[0], g.max() + 1)]), y
+
+
+@pytest.mark.parametrize("cls", ESTIMATORS)
+def test_a_crack_that_moves_the_whole_revolution_is_fault_on_every_tooth(cls):
+    """Teeth that relax turning slowly (0.15 rad per mesh period) after a crack at tooth 0.
+
+    Relaxing by 0.86 per mesh period, the last tooth still lies 2.4e-3 A (> Eps = 2e-3 A)
+    off the healthy state, so every tooth is a fault; relaxing by 0.8, teeth 0–14 are
+    (tooth 14: 2.2e-3 A, tooth 15: 1.8e-3 A).  The relaxation centre finds both boundaries;
+    the cluster of the relaxed teeth, whose centre sits among them, calls teeth 12–14
+    periodic in the second case (and DBSCAN teeth 15–20 in the first).
+    """
+    X, g, y = labelled_training()
+    params = {"strobes_per_revolution": Z, "eps": 2e-3, "noise_eps": 3.0}
+    est = cls(**params, section_fault_share=0.02).fit(X, y, g)
+    assert est.relaxation_training_sections_ == 1 and est.relaxation_noise_limit_ < 1e-12
+    off = clone(est).set_params(relaxation_centre=False).fit(X, y, g)
+    deep = spiral_section(spiral_offsets(0.05, 0.86, turn=0.15))
+    assert (est.diagnose(deep).point_labels == "fault").all()
+    faster = spiral_section(spiral_offsets(0.05, 0.8, turn=0.15))
+    truth = np.arange(Z) <= 14
+    assert (est.diagnose(faster).point_labels[:Z] == "fault").tolist() == truth.tolist()
+    assert (off.diagnose(faster).point_labels[:Z] == "fault").tolist() == (
+        np.arange(Z) <= 11
+    ).tolist()
+    with pytest.raises(ValueError, match="relaxation_centre = 'yes' must be True or False"):
+        cls(**params, relaxation_centre="yes").fit(X, y, g)
+
+
+@pytest.mark.parametrize("cls", ESTIMATORS)
+def test_the_relaxation_centre_is_used_only_within_its_training_range(cls):
+    """Only on tooth-locked revolutions no noisier than the labelled faulty training sections
+    it was used on; never by a model trained on healthy sections only (the paper's way)."""
+    params = {"strobes_per_revolution": Z, "eps": 2e-3, "noise_eps": 3.0}
+    X, g, y = labelled_training(crack_noise_a=2e-3)
+    est = cls(**params).fit(X, y, g)
+    trained_noise = est._prepare(X[g == g.max()]).avg.noise / 2e-3
+    assert est.relaxation_training_sections_ == 1
+    assert est.relaxation_noise_limit_ == pytest.approx(trained_noise, rel=1e-12)
+    assert 0.05 < trained_noise < 0.5  # 2e-3 A per point, averaged over 20 revolutions
+    deep = spiral_offsets(0.05, 0.86)
+    for noise_a, used in ((1e-3, True), (2e-2, False)):
+        prep = est._prepare(spiral_section(deep, noise_a, seed=3))
+        assert prep.avg.tooth_locked
+        assert est._phase_result(prep, 2e-3, 3.0).relaxed is used, noise_a
+    X_h, g_h = healthy_training()
+    paper = cls(**params).fit(X_h, None, g_h)
+    assert paper.relaxation_training_sections_ == 0
+    assert not paper._phase_result(paper._prepare(spiral_section(deep)), 2e-3, 3.0).relaxed
+
+
+@pytest.mark.parametrize("name", ["reference", "heldout_operating"])
+def test_committed_relaxation_centres_lie_nearer_the_healthy_twin(name):
+    """Ground truth from the simulator: on the committed sets' tooth-locked one-revolution
+    cracked sections whose healthy twin is period-1 (its section is one state, simulated
+    without the crack) and which the model measures from the relaxation centre, it lies
+    nearer the twin's state than the section's median in 88 % / 89 % of the 40 / 55 sections,
+    at a median distance 0.53 / 0.25 Eps against the median's 1.63 / 0.64 Eps, and within 1
+    Eps in 72 % / 85 % (`bench_diagnosis.py --relaxation`)."""
+    from pathlib import Path
+
+    from gearfault.diagnosis.evaluate import load_sections
+    from gearfault.diagnosis.modelfile import load_model
+
+    root = Path(__file__).resolve().parents[1]
+    data = load_sections(root / "datasets" / name)
+    est = load_model(root / "models" / "reference-hdbscan").estimator
+    eps = float(est.eps_)
+    relaxed, median = [], []
+    for rid, run in data.runs.iterrows():
+        twin = int(run["twin_run_id"])
+        if run["run_label"] == "chaotic" or not bool(run["cracked"]) or twin not in data.runs.index:
+            continue
+        if int(data.runs.loc[twin, "period"]) != 1:
+            continue
+        rows = data.groups == rid
+        prep = est._prepare(data.X[rows])
+        if not est._phase_result(prep, eps, est.noise_eps_).relaxed:
+            continue  # the model measures this section from the cluster centre
+        centre = R.relaxation_centre(prep.avg.points)
+        shift, scale = phase_plane_scale(data.X[rows], float(est.rate_))
+        state = ((data.X[data.groups == twin] - shift) / scale).mean(axis=0)
+        relaxed.append(math.hypot(*(centre - state)) / eps)
+        median.append(math.hypot(*(np.median(prep.avg.points, axis=0) - state)) / eps)
+    relaxed_a, median_a = np.array(relaxed), np.array(median)
+    assert relaxed_a.size >= 35
+    assert np.mean(relaxed_a < median_a) >= 0.8
+    assert np.median(relaxed_a) <= 0.45 * np.median(median_a)
+    assert np.mean(relaxed_a < 1.0) >= 0.7  # within the radius for most sections

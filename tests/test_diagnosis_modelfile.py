@@ -16,8 +16,11 @@ from test_diagnosis_estimators import (
     crack_offsets,
     healthy_training,
     henon,
+    labelled_training,
     reference_data,
     section,
+    spiral_offsets,
+    spiral_section,
     stack,
 )
 
@@ -216,6 +219,32 @@ def test_a_file_from_before_crack_arc_behaves_as_it_did(tmp_path, cls):
     before = est.set_params(crack_arc=False).diagnose(section(offsets))
     assert np.array_equal(old.diagnose(section(offsets)).point_labels, before.point_labels)
     assert before.point_labels[12] == "fault"
+
+
+@pytest.mark.parametrize("cls", [DBSCANDiagnoser, HDBSCANDiagnoser])
+def test_a_file_from_before_the_relaxation_centre_behaves_as_it_did(tmp_path, cls):
+    """A file without the ``relaxation_centre`` option (nor its two fitted values) loads with
+    it off and measures a cracked revolution from its cluster centre, as it was written; a
+    current file keeps the fitted range and the labels."""
+    X, g, y = labelled_training(crack_noise_a=2e-3)
+    est = cls(strobes_per_revolution=Z, eps=2e-3, noise_eps=3.0, section_fault_share=0.02)
+    est.fit(X, y, g)
+    sec = spiral_section(spiral_offsets(0.05, 0.8, turn=0.15))
+    json_path, _ = save_model(tmp_path / "now", est, input_spec={}, card=CARD)
+    now = load_model(json_path).estimator
+    assert now.relaxation_centre is True
+    assert now.relaxation_training_sections_ == 1
+    assert now.relaxation_noise_limit_ == est.relaxation_noise_limit_ > 0.05
+    assert np.array_equal(now.diagnose(sec).point_labels, est.diagnose(sec).point_labels)
+    doc = json.loads(json_path.read_text())
+    del doc["params"]["relaxation_centre"]
+    del doc["fitted"]["relaxation_noise_limit_"], doc["fitted"]["relaxation_training_sections_"]
+    reseal(json_path, doc)
+    old = load_model(json_path).estimator
+    assert old.relaxation_centre is False
+    before = est.set_params(relaxation_centre=False).diagnose(sec).point_labels
+    assert np.array_equal(old.diagnose(sec).point_labels, before)
+    assert not np.array_equal(before, now.diagnose(sec).point_labels)
 
 
 def test_version_rule_and_paths():

@@ -299,7 +299,15 @@ def run(args: argparse.Namespace) -> int:
     scalars, _ = est.fitted_state()  # type: ignore[attr-defined]
     card["fitted"] = {
         k: scalars[k]
-        for k in ("eps_", "noise_eps_", "section_fault_share_", "chaos_rule_", "fit_notes_")
+        for k in (
+            "eps_",
+            "noise_eps_",
+            "section_fault_share_",
+            "chaos_rule_",
+            "relaxation_noise_limit_",
+            "relaxation_training_sections_",
+            "fit_notes_",
+        )
         if k in scalars
     }
     json_path, npz_path = save_model(args.out, est, input_spec=input_spec, card=card)

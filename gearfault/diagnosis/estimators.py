@@ -23,7 +23,10 @@ chaotic, each with a confidence.  Two ways of defining "the healthy density" (``
        of the same invariant curve; the phases outside it are fault points — in a
        tooth-locked revolution only those of the one contiguous arc holding the farthest
        phase (``crack_arc``: a crack perturbs a revolution once, the teeth after it relax) —
-       and every original point takes its phase's label;
+       and every original point takes its phase's label.  In such a revolution the phases are
+       measured not from the cluster centre but, where the relaxation resolves it, from the
+       healthy orbit's state the teeth after the crack relax towards
+       (``relaxation_centre``; :func:`gearfault.diagnosis.rules.relaxation_centre`);
     4. the section is faulty when its share of fault points reaches the fitted threshold.
 
     ``fit`` learns only hyper-parameters here: ω̂ of the scaling, Eps (see below), the chaos
@@ -108,6 +111,11 @@ one-step prediction error is at least half the typical distance between them).""
 NOISE_FLOOR = 1e-6
 """Averaged-point noise [normalised units] below which a section counts as noise-free (an RK4
 strobe repeats to ~1e-13 of the amplitude; the labels' fault floor is ~2e-3)."""
+RELAXATION_MIN_KICK = 5.0
+"""The relaxation centre is used only when the farthest phase lies at least this many radii from
+it: a crack whose deviation is not many radii above the rest leaves a relaxation too short to
+extrapolate (3 and 5 scored within 0.0002 point F1 on the reference set, no gate 0.0016
+lower)."""
 DEFAULT_NOISE_EPS = 2.0
 """Noise multiplier used when no noisy healthy training section exists: two standard errors of
 an averaged point (the Euclidean distance between two averaged copies of one state has RMS
@@ -209,6 +217,7 @@ class _PhaseResult:
     confidence: FloatArray
     cluster: NDArray[np.int64]
     distance: FloatArray | None = None  # to the attractor [scaled units], when measured
+    relaxed: bool = False  # measured from the relaxation centre (_relaxation_result)
 
 
 def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
@@ -404,10 +413,21 @@ def _period_set_decision(
                 )
                 owner[near] = labels[on][np.asarray(idx)]
     fault = ~(best <= radius)
-    ratio = np.clip(np.where(np.isfinite(best), best, 1e300) / radius, 1e-300, 1e300)
+    return _PhaseResult(
+        fault, _radius_confidence(best, radius, sharpness), np.where(fault, -1, owner), best
+    )
+
+
+def _radius_confidence(distance: FloatArray, radius: float, sharpness: float) -> FloatArray:
+    """Confidence of the call "fault iff distance > radius": logistic in log(distance/radius),
+    at least 0.5 on either side."""
+    fault = ~(distance <= radius)
+    ratio = np.clip(np.where(np.isfinite(distance), distance, 1e300) / radius, 1e-300, 1e300)
     fault_conf = _sigmoid(sharpness * np.log(ratio))
-    conf = np.where(fault, np.maximum(fault_conf, 0.5), 1.0 - np.minimum(fault_conf, 0.5))
-    return _PhaseResult(fault, conf, np.where(fault, -1, owner), best)
+    out: FloatArray = np.where(
+        fault, np.maximum(fault_conf, 0.5), 1.0 - np.minimum(fault_conf, 0.5)
+    )
+    return out
 
 
 def crack_arc_phases(fault: NDArray[np.bool_], distance: FloatArray) -> NDArray[np.bool_]:
@@ -456,6 +476,10 @@ class _BaseDiagnoser(BaseEstimator):
             raise ValueError(f"use_labels = {self.use_labels!r} must be True or False")
         if not isinstance(self.crack_arc, bool | np.bool_):
             raise ValueError(f"crack_arc = {self.crack_arc!r} must be True or False")
+        if not isinstance(self.relaxation_centre, bool | np.bool_):
+            raise ValueError(
+                f"relaxation_centre = {self.relaxation_centre!r} must be True or False"
+            )
         _check_choice("reference", self.reference, REFERENCES)
         _check_choice("scaling", self.scaling, ("auto", *SCALINGS))
         if self.reference == "section" and self.scaling == "global-robust":
@@ -608,7 +632,9 @@ class _BaseDiagnoser(BaseEstimator):
         ``max(eps, noise_eps × noise)``, which keeps false alarms on healthy noisy sections
         at the trained rate.  With ``crack_arc`` and a tooth-locked averaged period of one
         revolution, only the fault phases of the cracked tooth's arc are kept
-        (:func:`crack_arc_phases`).
+        (:func:`crack_arc_phases`); with ``relaxation_centre`` such a revolution's phases are
+        measured from the healthy state its relaxation points to
+        (:meth:`_relaxation_result`) where that is resolved.
         """
         pts = prep.avg.points
         n = pts.shape[0]
@@ -627,20 +653,47 @@ class _BaseDiagnoser(BaseEstimator):
         else:  # a curve sampled with gaps: points within the sampling gap are on it
             radius = max(eps, TORUS_GAP_FACTOR * _sampling_gap(pts))
         res = self._cluster_phases(pts, radius, finite)
-        if (
-            locked
-            and self.crack_arc
-            and n == self.strobes_per_revolution
-            and res.distance is not None
-            and res.fault.any()
-        ):
+        one_revolution = locked and n == self.strobes_per_revolution
+        if one_revolution and self.relaxation_centre:
+            res = self._relaxation_result(prep, radius) or res
+        if one_revolution and self.crack_arc and res.distance is not None and res.fault.any():
             keep = crack_arc_phases(res.fault, res.distance)
             cleared = res.fault & ~keep
             if cleared.any():  # beyond the radius but off the arc: periodic, undecided
                 cluster = np.where(cleared, 0, res.cluster)
                 confidence = np.where(cleared, 0.5, res.confidence)
-                return _PhaseResult(keep, confidence, cluster, res.distance)
+                return _PhaseResult(keep, confidence, cluster, res.distance, res.relaxed)
         return res
+
+    def _relaxation_result(self, prep: _Prepared, radius: float) -> _PhaseResult | None:
+        """Phases of a tooth-locked one-revolution section measured from its relaxation centre.
+
+        None (keep the cluster centre) when the centre cannot be estimated
+        (:func:`~gearfault.diagnosis.rules.relaxation_centre`), when no phase lies
+        ``RELAXATION_MIN_KICK`` radii from it, or when the averaged-point noise exceeds
+        ``relaxation_noise_limit_`` radii — the largest noise among the training sections it
+        was used on: the extrapolation to the fixed point amplifies the noise of the phase
+        means, and beyond that range nothing in training says it helps.  A model with no such
+        labelled faulty training section (``relaxation_training_sections_`` = 0, e.g. trained
+        on healthy sections only, as the paper) never uses it.
+        """
+        limit = float(getattr(self, "relaxation_noise_limit_", math.inf))
+        fitting = limit == math.inf  # while the radii are searched: no limit yet
+        if not fitting and (
+            self.relaxation_training_sections_ == 0
+            or prep.avg.noise > max(limit * radius, NOISE_FLOOR)  # floor: rounding in averages
+        ):
+            return None
+        centre = R.relaxation_centre(prep.avg.points)
+        if centre is None:
+            return None
+        dist = _distance(prep.avg.points, centre, self.metric)
+        if float(dist.max()) < RELAXATION_MIN_KICK * radius:
+            return None
+        fault = dist > radius
+        confidence = _radius_confidence(dist, radius, float(self.sharpness))
+        cluster = np.where(fault, -1, 0).astype(np.int64)
+        return _PhaseResult(fault, confidence, cluster, dist, relaxed=True)
 
     def _point_faults(self, prep: _Prepared, eps: float, noise_eps: float) -> NDArray[np.bool_]:
         res = self._phase_result(prep, eps, noise_eps)
@@ -651,6 +704,8 @@ class _BaseDiagnoser(BaseEstimator):
         self, X: FloatArray, labels: NDArray[np.str_] | None, sections: Sections
     ) -> None:
         slices = sections.slices()
+        self.relaxation_noise_limit_ = math.inf  # no limit while Eps is searched (see below)
+        self.relaxation_training_sections_ = 0
         self.scaling_ = self._resolved_scaling(X.shape[1])
         self.rate_ = (
             estimate_rate([X[s] for s in slices]) if self.scaling_ == "phase-plane" else 1.0
@@ -798,6 +853,13 @@ class _BaseDiagnoser(BaseEstimator):
                 "eps", centre, tuple(cands), tuple(crit), tuple(fas), eps, name
             )
         self.eps_ = eps
+        used = self._relaxation_noises(preps, regular & (truth == "faulty"), eps)
+        self.relaxation_training_sections_ = len(used)
+        self.relaxation_noise_limit_ = float(max(used, default=0.0))
+        if self.relaxation_centre and not used:
+            notes.append(
+                "relaxation centre: no labelled faulty training section it applies to; not used"
+            )
         self._after_radius(preps, healthy)
 
         # 4. the fault-share threshold of a faulty section
@@ -815,11 +877,27 @@ class _BaseDiagnoser(BaseEstimator):
         self.fit_notes_ = tuple(notes)
         self.n_training_sections_ = len(sections)
 
+    def _relaxation_noises(
+        self, preps: list[_Prepared], chosen: NDArray[np.bool_], eps: float
+    ) -> list[float]:
+        """Averaged-point noise [radii] of the ``chosen`` training sections (the regular ones
+        labelled faulty: where the labels can say whether it helps) whose phases the
+        relaxation centre measures at ``eps`` (none without ``relaxation_centre``)."""
+        if not self.relaxation_centre:
+            return []
+        return [
+            float(p.avg.noise / eps)
+            for p, c in zip(preps, chosen, strict=True)
+            if c and self._phase_result(p, eps, self.noise_eps_).relaxed
+        ]
+
     def _fit_reference(
         self, X: FloatArray, labels: NDArray[np.str_] | None, sections: Sections
     ) -> None:
         self.scaling_ = self._resolved_scaling(X.shape[1])
         self.rate_ = 1.0
+        self.relaxation_noise_limit_ = 0.0  # a section-mode rule
+        self.relaxation_training_sections_ = 0
         if labels is not None:
             truth = section_labels_from_points(labels, sections)
             healthy_rows = (labels == "periodic") & (sections.expand(truth) == "healthy")
@@ -998,6 +1076,8 @@ class _BaseDiagnoser(BaseEstimator):
             "scaling_": self.scaling_,
             "rate_": float(self.rate_),
             "noise_eps_": float(self.noise_eps_),
+            "relaxation_noise_limit_": float(self.relaxation_noise_limit_),
+            "relaxation_training_sections_": int(self.relaxation_training_sections_),
             "section_fault_share_": float(self.section_fault_share_),
             "chaos_rule_": {
                 "recurrence_threshold": rule.recurrence_threshold,
@@ -1042,6 +1122,16 @@ class _BaseDiagnoser(BaseEstimator):
             else _fitted_number(scalars, "noise_eps_", 0.0, math.inf, lo_open=True)
         )
         self.section_fault_share_ = _fitted_number(scalars, "section_fault_share_", 0.0, 1.0)
+        if self.relaxation_centre:
+            self.relaxation_noise_limit_ = _fitted_number(
+                scalars, "relaxation_noise_limit_", 0.0, math.inf
+            )
+            self.relaxation_training_sections_ = int(
+                _fitted_number(scalars, "relaxation_training_sections_", 0.0, math.inf)
+            )
+        else:  # also files written before the option
+            self.relaxation_noise_limit_ = 0.0
+            self.relaxation_training_sections_ = 0
         cr = scalars["chaos_rule_"]
         self.chaos_rule_ = R.ChaosRule(
             _fitted_number(cr, "recurrence_threshold", -math.inf, math.inf),
@@ -1178,6 +1268,14 @@ class DBSCANDiagnoser(_BaseDiagnoser):
         fault phases of the one contiguous arc that holds the farthest phase (a crack
         perturbs a revolution once; :func:`crack_arc_phases`).  False: every phase beyond the
         radius is a fault (model files written before this option behave so).
+    relaxation_centre : bool
+        Section mode: in a tooth-locked section averaged over one revolution, measure the
+        phases from the healthy orbit's state estimated from the relaxation after the crack
+        (:func:`gearfault.diagnosis.rules.relaxation_centre`) instead of from the attractor
+        cluster's centre, when the farthest phase lies ≥ ``RELAXATION_MIN_KICK`` radii from it
+        and the averaged-point noise is within the range of the training sections it was
+        used on (``relaxation_noise_limit_``).  False: the cluster centre, as model files
+        written before this option.
     """
 
     def __init__(
@@ -1204,6 +1302,7 @@ class DBSCANDiagnoser(_BaseDiagnoser):
         use_labels: bool = True,
         sharpness: float = 6.0,
         crack_arc: bool = True,
+        relaxation_centre: bool = True,
     ) -> None:
         self.min_samples = min_samples
         self.eps = eps
@@ -1226,6 +1325,7 @@ class DBSCANDiagnoser(_BaseDiagnoser):
         self.use_labels = use_labels
         self.sharpness = sharpness
         self.crack_arc = crack_arc
+        self.relaxation_centre = relaxation_centre
 
     def _specific_checks(self) -> None:
         return None
@@ -1454,6 +1554,7 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
         use_labels: bool = True,
         sharpness: float = 6.0,
         crack_arc: bool = True,
+        relaxation_centre: bool = True,
     ) -> None:
         self.min_samples = min_samples
         self.min_cluster_size = min_cluster_size
@@ -1478,6 +1579,7 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
         self.use_labels = use_labels
         self.sharpness = sharpness
         self.crack_arc = crack_arc
+        self.relaxation_centre = relaxation_centre
 
     def _specific_checks(self) -> None:
         _check_count("min_cluster_size", self.min_cluster_size, 2, 100000)

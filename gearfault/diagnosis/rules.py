@@ -97,6 +97,7 @@ __all__ = [
     "noise_residual_floor",
     "predictability",
     "recurrence_errors",
+    "relaxation_centre",
     "section_descriptors",
     "strobe_period",
     "symmetric_subperiod",
@@ -115,6 +116,13 @@ motion: ~1e-13; the pair's quasi-periodic tori: 0.06–0.3; noise-dominated sect
 NOISE_RESIDUAL_SIGMAS = 3.0
 """How far below 1, in standard deviations 1/√n, the residual determinism of i.i.d. noise
 reaches (:func:`noise_residual_floor`)."""
+RELAXATION_FORCED_PHASES = 4
+"""Phases of a cracked revolution left out of the relaxation fit (:func:`relaxation_centre`):
+the farthest phase and the three before it, while the cracked tooth is in mesh (the pair's
+total contact ratio is ≈ 3; the deviation grows over them and decays after)."""
+RELAXATION_ORDER = 2
+"""Order of the vector recurrence fitted to the relaxing phases: two modes of the 12-state
+model seen in two coordinates (order 1 fits one mode and was worse on the reference set)."""
 _CLIP = 1e-6
 
 
@@ -373,6 +381,98 @@ def symmetric_subperiod(avg: AveragedSection, teeth: int | None, tolerance: floa
             if stat <= float(fisher.isf(LOCK_SIGNIFICANCE, df, avg.within_dof)):
                 return k
     return None
+
+
+def relaxation_centre(
+    phase_means: FloatArray,
+    forced_phases: int = RELAXATION_FORCED_PHASES,
+    order: int = RELAXATION_ORDER,
+) -> FloatArray | None:
+    """The healthy orbit's state, estimated from how a cracked revolution relaxes towards it.
+
+    Once the cracked tooth has left the mesh, the pair runs on healthy teeth, and a
+    perturbation of the healthy mesh-periodic orbit evolves from one mesh strobe to the next
+    by that orbit's linearised one-period map (its monodromy matrix), the same at every
+    tooth.  The averaged revolution's phases after the crack therefore obey an affine
+    recurrence ``p_{j+order} = A_1 p_{j+order-1} + … + A_order p_j + c`` whose fixed point
+    ``(I − ΣA)⁻¹ c`` is the healthy orbit's strobe state — which the section never shows: the
+    phases relax towards it but a deep crack keeps every phase off it (on the committed sets
+    the section's median lies a median 0.64–1.9 Eps from the simulated healthy twin's state,
+    this estimate 0.25–0.53 Eps; ``docs/notes/diagnosis.md``, session 16).  The recurrence is
+    fitted by least squares over the phases from the one after the farthest phase (from the
+    median) on, leaving out the farthest and the ``forced_phases − 1`` before it, while the
+    cracked tooth meshes.
+
+    Parameters
+    ----------
+    phase_means : ndarray, shape (z, d)
+        The averaged revolution in strobe order (one row per tooth phase) [normalised units].
+    forced_phases : int
+        Phases left out, the farthest and those just before it (≥ 1).
+    order : int
+        Order of the vector recurrence (≥ 1).
+
+    Returns
+    -------
+    ndarray, shape (d,), or None
+        The estimated state [the units of ``phase_means``]; None when the relaxing phases
+        determine no recurrence of order ≤ ``order`` (fewer equations than unknowns, or rank-
+        deficient least squares at every order, e.g. phases on one straight line), when the
+        fitted recurrence is not stable (a spectral radius ≥ 1 of its companion matrix:
+        nothing to relax to) or ``I − ΣA`` is singular.  A relaxation of a single mode
+        determines no order-2 recurrence (the order-2 system is rank-deficient); order 1
+        then fits it exactly.
+
+    Examples
+    --------
+    A perturbation decaying by 0.8 and turning by 30° per strobe about (0.1, −0.2):
+
+    >>> import numpy as np
+    >>> turn = 0.8 * np.array([[np.cos(0.52), -np.sin(0.52)], [np.sin(0.52), np.cos(0.52)]])
+    >>> dev = [np.array([1.0, 0.0])]
+    >>> for _ in range(20):
+    ...     dev.append(turn @ dev[-1])
+    >>> means = np.array([0.1, -0.2]) + np.array(dev)
+    >>> np.round(relaxation_centre(means), 9)
+    array([ 0.1, -0.2])
+    """
+    p = np.asarray(phase_means, dtype=np.float64)
+    if p.ndim != 2 or forced_phases < 1 or order < 1:
+        raise ValueError(
+            f"phase_means must be 2-D (got shape {p.shape}), forced_phases ({forced_phases}) "
+            f"and order ({order}) ≥ 1"
+        )
+    n, d = p.shape
+    free_count = n - forced_phases
+    if free_count < 1:
+        return None
+    farthest = int(np.argmax(np.sum((p - np.median(p, axis=0)) ** 2, axis=1)))
+    free = p[(farthest + 1 + np.arange(free_count)) % n]  # in time order, after the crack
+    for k in range(order, 0, -1):  # a lower order when the phases determine no higher one
+        equations = free_count - k
+        if equations < k * d + 1:
+            continue
+        lagged = [free[k - 1 - q : k - 1 - q + equations] for q in range(k)]
+        design = np.column_stack([*lagged, np.ones(equations)])
+        coef, _, rank, _ = np.linalg.lstsq(design, free[k:], rcond=None)
+        if rank == design.shape[1]:
+            return _stable_fixed_point([coef[q * d : (q + 1) * d].T for q in range(k)], coef[k * d])
+    return None  # e.g. phases on one straight line: no recurrence is determined
+
+
+def _stable_fixed_point(maps: list[FloatArray], offset: FloatArray) -> FloatArray | None:
+    """Fixed point of ``p_{j+k} = Σ_q maps[q] p_{j+k-1-q} + offset``, None unless stable."""
+    d, k = offset.size, len(maps)
+    companion = np.zeros((k * d, k * d))
+    companion[:d] = np.hstack(maps)
+    companion[d:, :-d] = np.eye((k - 1) * d)
+    if float(np.max(np.abs(np.linalg.eigvals(companion)))) >= 1.0:
+        return None
+    try:
+        centre = np.asarray(np.linalg.solve(np.eye(d) - sum(maps), offset), dtype=np.float64)
+    except np.linalg.LinAlgError:
+        return None
+    return centre
 
 
 def strobe_period(u: FloatArray, strobes_per_revolution: int, max_revolution_lag: int = 8) -> int:
