@@ -42,6 +42,13 @@
     section gives (2 × its phase-plane amplitude per coordinate, of the twin's section: a
     healthy baseline section at the same operating point); the twin's state is the mean of
     its stored (measured) mesh-section points, and every way keeps the model's crack-arc rule.
+``python benchmarks/bench_diagnosis.py --relaxation [--fresh-dir DIR]``
+    What the relaxation centre (session 16) does: on the tooth-locked one-revolution cracked
+    sections with a period-1 healthy twin where it applies, its distance and the section
+    median's from the twin's state [Eps]; and per set (the committed ones, and the fresh draws
+    found in DIR) both committed models' point and section macro F1 with
+    ``relaxation_centre`` off (the cluster centre: the models before session 16, whose other
+    fitted values are the same) and on.
 ``python benchmarks/bench_diagnosis.py --calibration [--fresh-dir DIR]``
     What the confidences mean: per held-out set (the committed ones, and the fresh draws
     found in DIR) and model, the right labels over all labels in bins of the point and
@@ -56,7 +63,8 @@
 ``python benchmarks/bench_diagnosis.py --fresh K [--first-draw J] [--fresh-dir DIR]``
     K further draws of each held-out recipe, draws J … J + K − 1 (J = 1 by default; draw k
     of recipe i = operating, depth, noise has seed 720 240 518 + 3 (k − 1) + i: draws 1–3
-    are those of sessions 12 and 13, 4–10 those of session 14), generated into DIR (kept and
+    are those of sessions 12 and 13, 4–10 those of session 14, 11–13 of session 15), generated
+    into DIR (kept and
     reused when given; a temporary directory otherwise) and scored with both committed
     reference models: how far the committed held-out scores carry.
 ``python benchmarks/bench_diagnosis.py --timing``
@@ -637,6 +645,76 @@ def calibration(directory: str | None) -> None:
     print("\n".join(summary))
 
 
+def _relaxation_distances(est: Any, data: Any) -> tuple[Any, Any]:
+    """Distances [Eps] of the relaxation centre and of the section median from the healthy
+    twin's state, over the sections where the model measures from the relaxation centre and
+    whose twin is period-1 (its mesh section is one state: the mean of its stored points)."""
+    from gearfault.diagnosis.rules import relaxation_centre
+    from gearfault.diagnosis.scaling import phase_plane_scale
+
+    eps, relaxed, median = float(est.eps_), [], []
+    for rid, run in data.runs.iterrows():
+        twin = int(run["twin_run_id"])
+        if run["run_label"] == "chaotic" or not bool(run["cracked"]):
+            continue
+        if twin not in data.runs.index or int(data.runs.loc[twin, "period"]) != 1:
+            continue
+        rows = data.groups == rid
+        prep = est._prepare(data.X[rows])
+        if not est._phase_result(prep, eps, est.noise_eps_).relaxed:
+            continue
+        centre = relaxation_centre(prep.avg.points)
+        shift, scale = phase_plane_scale(data.X[rows], float(est.rate_))
+        state = ((data.X[data.groups == twin] - shift) / scale).mean(axis=0)
+        relaxed.append(float(np.hypot(*(centre - state))) / eps)
+        median.append(float(np.hypot(*(np.median(prep.avg.points, axis=0) - state))) / eps)
+    return np.array(relaxed), np.array(median)
+
+
+def relaxation(directory: str | None) -> None:
+    from sklearn.base import clone
+
+    from gearfault.diagnosis.evaluate import load_sections
+    from gearfault.diagnosis.modelfile import load_model
+
+    models = {
+        m: load_model(ROOT / "models" / f"reference-{m}").estimator for m in ("hdbscan", "dbscan")
+    }
+    print("distance from the healthy twin's state [Eps], HDBSCAN model's sections\n")
+    print(
+        "| set | sections | relaxation centre: median / 90 % | section median: median / 90 % "
+        "| relaxation centre nearer | within 1 Eps: relaxation centre / median |"
+    )
+    print("|---|---|---|---|---|---|")
+    for name in ("reference", "heldout_operating", "heldout_depth"):
+        r, m = _relaxation_distances(models["hdbscan"], load_sections(DATASETS / name))
+        print(
+            f"| {name} | {r.size} | {np.median(r):.2f} / {np.quantile(r, 0.9):.1f} | "
+            f"{np.median(m):.2f} / {np.quantile(m, 0.9):.1f} | {np.mean(r < m):.0%} | "
+            f"{np.mean(r < 1):.0%} / {np.mean(m < 1):.0%} |"
+        )
+    paths = [
+        DATASETS / n for n in ("reference", "heldout_operating", "heldout_depth", "heldout_noise")
+    ]
+    if directory:
+        paths += sorted(Path(directory).glob("fresh*_heldout_*"))
+    print("\npoint / section macro F1, relaxation_centre off → on\n")
+    print("| set | HDBSCAN | DBSCAN |")
+    print("|---|---|---|")
+    for path in paths:
+        data = load_sections(path)
+        cells = []
+        for est in models.values():
+            off = clone(est).set_params(relaxation_centre=False)
+            off.__dict__.update({k: v for k, v in est.__dict__.items() if k.endswith("_")})
+            a, b = _score(off, data), _score(est, data)
+            cells.append(
+                f"{a['points']['macro_f1']:.4f} → {b['points']['macro_f1']:.4f} / "
+                f"{a['sections']['macro_f1']:.4f} → {b['sections']['macro_f1']:.4f}"
+            )
+        print(f"| {path.name} | " + " | ".join(cells) + " |", flush=True)
+
+
 def chaos_ceiling() -> None:
     """The committed chaos rule against the same rule fitted on each held-out set itself."""
     from gearfault.diagnosis.evaluate import load_sections
@@ -879,6 +957,7 @@ def main() -> None:
     parser.add_argument("--ceiling", action="store_true")
     parser.add_argument("--boundary", action="store_true")
     parser.add_argument("--calibration", action="store_true")
+    parser.add_argument("--relaxation", action="store_true")
     parser.add_argument("--noise-training", action="store_true")
     parser.add_argument("--fresh", type=int, default=0, metavar="K")
     parser.add_argument("--first-draw", type=int, default=1, metavar="J")
@@ -911,6 +990,10 @@ def main() -> None:
         if args.fresh_dir and not any(Path(args.fresh_dir).glob("fresh*_heldout_*")):
             parser.error(f"--fresh-dir {args.fresh_dir} holds no fresh*_heldout_* sets")
         calibration(args.fresh_dir)
+    if args.relaxation:
+        if args.fresh_dir and not any(Path(args.fresh_dir).glob("fresh*_heldout_*")):
+            parser.error(f"--fresh-dir {args.fresh_dir} holds no fresh*_heldout_* sets")
+        relaxation(args.fresh_dir)
     if args.timing:
         timing()
 
