@@ -672,7 +672,7 @@ def _relaxation_distances(est: Any, data: Any) -> tuple[Any, Any]:
 
 
 def relaxation(directory: str | None) -> None:
-    from sklearn.base import clone
+    import copy
 
     from gearfault.diagnosis.evaluate import load_sections
     from gearfault.diagnosis.modelfile import load_model
@@ -705,8 +705,7 @@ def relaxation(directory: str | None) -> None:
         data = load_sections(path)
         cells = []
         for est in models.values():
-            off = clone(est).set_params(relaxation_centre=False)
-            off.__dict__.update({k: v for k, v in est.__dict__.items() if k.endswith("_")})
+            off = copy.deepcopy(est).set_params(relaxation_centre=False)  # fitted values kept
             a, b = _score(off, data), _score(est, data)
             cells.append(
                 f"{a['points']['macro_f1']:.4f} → {b['points']['macro_f1']:.4f} / "

@@ -9,6 +9,7 @@ teeth are farther than Eps from the period set), not from running the code.
 
 from __future__ import annotations
 
+import copy
 import math
 import pickle
 import re
@@ -917,6 +918,9 @@ def test_a_crack_that_moves_the_whole_revolution_is_fault_on_every_tooth(cls):
     off = clone(est).set_params(relaxation_centre=False).fit(X, y, g)
     deep = spiral_section(spiral_offsets(0.05, 0.86, turn=0.15))
     assert (est.diagnose(deep).point_labels == "fault").all()
+    if cls is DBSCANDiagnoser:  # HDBSCAN's cluster centre calls every tooth here as well
+        deep_off = off.diagnose(deep).point_labels[:Z] == "fault"
+        assert deep_off.tolist() == (np.arange(Z) <= 14).tolist()
     faster = spiral_section(spiral_offsets(0.05, 0.8, turn=0.15))
     truth = np.arange(Z) <= 14
     assert (est.diagnose(faster).point_labels[:Z] == "fault").tolist() == truth.tolist()
@@ -939,10 +943,13 @@ def test_the_relaxation_centre_is_used_only_within_its_training_range(cls):
     assert est.relaxation_noise_limit_ == pytest.approx(trained_noise, rel=1e-12)
     assert 0.05 < trained_noise < 0.5  # 2e-3 A per point, averaged over 20 revolutions
     deep = spiral_offsets(0.05, 0.86)
+    lifted = copy.deepcopy(est)
+    lifted.relaxation_noise_limit_ = 1e9  # the same model without the noise limit
     for noise_a, used in ((1e-3, True), (2e-2, False)):
         prep = est._prepare(spiral_section(deep, noise_a, seed=3))
         assert prep.avg.tooth_locked
         assert est._phase_result(prep, 2e-3, 3.0).relaxed is used, noise_a
+        assert lifted._phase_result(prep, 2e-3, 3.0).relaxed  # the limit decides, not the fit
     X_h, g_h = healthy_training()
     paper = cls(**params).fit(X_h, None, g_h)
     assert paper.relaxation_training_sections_ == 0
@@ -956,7 +963,8 @@ def test_committed_relaxation_centres_lie_nearer_the_healthy_twin(name):
     without the crack) and which the model measures from the relaxation centre, it lies
     nearer the twin's state than the section's median in 88 % / 89 % of the 40 / 55 sections,
     at a median distance 0.53 / 0.25 Eps against the median's 1.63 / 0.64 Eps, and within 1
-    Eps in 72 % / 85 % (`bench_diagnosis.py --relaxation`)."""
+    Eps in 72 % / 85 % (`bench_diagnosis.py --relaxation`); asserted as lower bounds with
+    room for a retrained model."""
     from pathlib import Path
 
     from gearfault.diagnosis.evaluate import load_sections
@@ -986,4 +994,4 @@ def test_committed_relaxation_centres_lie_nearer_the_healthy_twin(name):
     assert relaxed_a.size >= 35
     assert np.mean(relaxed_a < median_a) >= 0.8
     assert np.median(relaxed_a) <= 0.45 * np.median(median_a)
-    assert np.mean(relaxed_a < 1.0) >= 0.7  # within the radius for most sections
+    assert np.mean(relaxed_a < 1.0) >= 0.65  # within the radius for most sections

@@ -585,7 +585,11 @@ class _BaseDiagnoser(BaseEstimator):
         sections = split_sections(X_arr.shape[0], groups, min_rows=rows, why=why)
         labels = None if (y is None or not self.use_labels) else check_labels(y, X_arr.shape[0])
         if self.reference == "section":
-            self._fit_sections(X_arr, labels, sections)
+            self._relaxation_ungated = True  # while the radii are searched (_fit_sections)
+            try:
+                self._fit_sections(X_arr, labels, sections)
+            finally:
+                self._relaxation_ungated = False
         else:
             self._fit_reference(X_arr, labels, sections)
         return self
@@ -671,19 +675,21 @@ class _BaseDiagnoser(BaseEstimator):
         None (keep the cluster centre) when the centre cannot be estimated
         (:func:`~gearfault.diagnosis.rules.relaxation_centre`), when no phase lies
         ``RELAXATION_MIN_KICK`` radii from it, or when the averaged-point noise exceeds
-        ``relaxation_noise_limit_`` radii — the largest noise among the training sections it
-        was used on: the extrapolation to the fixed point amplifies the noise of the phase
-        means, and beyond that range nothing in training says it helps.  A model with no such
+        ``relaxation_noise_limit_`` radii — the largest noise among the labelled faulty
+        training sections it was used on: the extrapolation to the fixed point amplifies the
+        noise of the phase means, and beyond that range training says nothing about it.  While
+        ``fit`` searches the radii there is no limit yet (every training section it applies
+        to is measured from it).  A model with no such
         labelled faulty training section (``relaxation_training_sections_`` = 0, e.g. trained
         on healthy sections only, as the paper) never uses it.
         """
-        limit = float(getattr(self, "relaxation_noise_limit_", math.inf))
-        fitting = limit == math.inf  # while the radii are searched: no limit yet
-        if not fitting and (
-            self.relaxation_training_sections_ == 0
-            or prep.avg.noise > max(limit * radius, NOISE_FLOOR)  # floor: rounding in averages
-        ):
-            return None
+        if not getattr(self, "_relaxation_ungated", False):
+            limit = float(getattr(self, "relaxation_noise_limit_", 0.0))
+            if getattr(self, "relaxation_training_sections_", 0) == 0 or prep.avg.noise > max(
+                limit * radius,
+                NOISE_FLOOR,  # the floor: rounding in the averages
+            ):
+                return None
         centre = R.relaxation_centre(prep.avg.points)
         if centre is None:
             return None
@@ -704,8 +710,6 @@ class _BaseDiagnoser(BaseEstimator):
         self, X: FloatArray, labels: NDArray[np.str_] | None, sections: Sections
     ) -> None:
         slices = sections.slices()
-        self.relaxation_noise_limit_ = math.inf  # no limit while Eps is searched (see below)
-        self.relaxation_training_sections_ = 0
         self.scaling_ = self._resolved_scaling(X.shape[1])
         self.rate_ = (
             estimate_rate([X[s] for s in slices]) if self.scaling_ == "phase-plane" else 1.0
@@ -853,9 +857,13 @@ class _BaseDiagnoser(BaseEstimator):
                 "eps", centre, tuple(cands), tuple(crit), tuple(fas), eps, name
             )
         self.eps_ = eps
+        # the relaxation centre's noise range; the radii above were searched without it (every
+        # training section measured from the relaxation centre where it applies), the share
+        # threshold below and every prediction use it
         used = self._relaxation_noises(preps, regular & (truth == "faulty"), eps)
         self.relaxation_training_sections_ = len(used)
         self.relaxation_noise_limit_ = float(max(used, default=0.0))
+        self._relaxation_ungated = False
         if self.relaxation_centre and not used:
             notes.append(
                 "relaxation centre: no labelled faulty training section it applies to; not used"
@@ -881,8 +889,8 @@ class _BaseDiagnoser(BaseEstimator):
         self, preps: list[_Prepared], chosen: NDArray[np.bool_], eps: float
     ) -> list[float]:
         """Averaged-point noise [radii] of the ``chosen`` training sections (the regular ones
-        labelled faulty: where the labels can say whether it helps) whose phases the
-        relaxation centre measures at ``eps`` (none without ``relaxation_centre``)."""
+        labelled faulty: the kind of section the rule is for, chosen on such sections) whose
+        phases the relaxation centre measures at ``eps`` (none without ``relaxation_centre``)."""
         if not self.relaxation_centre:
             return []
         return [

@@ -417,10 +417,10 @@ def relaxation_centre(
     ndarray, shape (d,), or None
         The estimated state [the units of ``phase_means``]; None when the relaxing phases
         determine no recurrence of order ≤ ``order`` (fewer equations than unknowns, or rank-
-        deficient least squares at every order, e.g. phases on one straight line), when the
-        fitted recurrence is not stable (a spectral radius ≥ 1 of its companion matrix:
-        nothing to relax to) or ``I − ΣA`` is singular.  A relaxation of a single mode
-        determines no order-2 recurrence (the order-2 system is rank-deficient); order 1
+        deficient least squares at every order, e.g. phases on one straight line), or when the
+        highest order they determine is not stable (a spectral radius ≥ 1 of its companion
+        matrix: nothing to relax to; no lower order is tried then).  A relaxation of a single
+        mode determines no order-2 recurrence (the order-2 system is rank-deficient); order 1
         then fits it exactly.
 
     Examples
@@ -467,12 +467,8 @@ def _stable_fixed_point(maps: list[FloatArray], offset: FloatArray) -> FloatArra
     companion[:d] = np.hstack(maps)
     companion[d:, :-d] = np.eye((k - 1) * d)
     if float(np.max(np.abs(np.linalg.eigvals(companion)))) >= 1.0:
-        return None
-    try:
-        centre = np.asarray(np.linalg.solve(np.eye(d) - sum(maps), offset), dtype=np.float64)
-    except np.linalg.LinAlgError:
-        return None
-    return centre
+        return None  # also covers a singular I − ΣA: det(I − ΣA) = 0 ⇔ eigenvalue 1
+    return np.asarray(np.linalg.solve(np.eye(d) - sum(maps), offset), dtype=np.float64)
 
 
 def strobe_period(u: FloatArray, strobes_per_revolution: int, max_revolution_lag: int = 8) -> int:
