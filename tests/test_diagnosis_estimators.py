@@ -877,6 +877,43 @@ def test_relaxation_centre_says_when_it_cannot_tell():
         R.relaxation_centre(line, forced_phases=0)
 
 
+# the averaged revolution of fresh draw 2's depth-recipe run 107 (2.5 mm crack; phase-plane
+# units, strobe order; the farthest phase is 4): the phases relax towards about (−4e-3, 1.5e-3)
+SPURIOUS_FIT = np.array(
+    [
+        [-4.197356e-03, 1.665713e-03], [-1.977517e-03, 3.766682e-03],
+        [9.925506e-03, 1.037128e-02], [1.777256e-02, 6.887147e-03],
+        [1.919265e-02, 1.330910e-04], [1.218948e-02, -4.731492e-03],
+        [1.182947e-02, -8.453425e-04], [7.175311e-03, -2.827006e-03],
+        [6.496979e-03, -1.427547e-03], [3.735233e-03, -1.941599e-03],
+        [2.979130e-03, -1.088211e-03], [7.319168e-04, -4.970352e-04],
+        [1.752705e-04, -9.525006e-04], [-9.234677e-04, -8.905248e-05],
+        [-1.988581e-03, -3.144175e-04], [-2.682668e-03, 3.940572e-05],
+        [-3.204393e-03, 4.424016e-04], [-3.317009e-03, 3.443642e-04],
+        [-3.596808e-03, 9.445674e-04], [-3.990335e-03, 6.794642e-04],
+        [-4.183773e-03, 1.500040e-03],
+    ]
+)  # fmt: skip
+
+
+def test_relaxation_centre_refuses_a_fixed_point_the_phases_do_not_approach():
+    """A stable order-2 fit whose fixed point lies where the relaxation is not heading: the
+    last fitted phase is 1.85 times as far from it as the farthest phase.  Fitted here with
+    plain least squares (independently of the module), then refused by the module."""
+    p, far, n = SPURIOUS_FIT, 4, Z
+    assert int(np.argmax(np.hypot(*(p - np.median(p, axis=0)).T))) == far
+    free = p[(far + 1 + np.arange(n - 4)) % n]
+    design = np.column_stack([free[1:-1], free[:-2], np.ones(free.shape[0] - 2)])
+    coef = np.linalg.lstsq(design, free[2:], rcond=None)[0]
+    first, second, offset = coef[:2].T, coef[2:4].T, coef[4]
+    companion = np.block([[first, second], [np.eye(2), np.zeros((2, 2))]])
+    assert np.abs(np.linalg.eigvals(companion)).max() < 0.97  # stable
+    fixed = np.linalg.solve(np.eye(2) - first - second, offset)
+    reach = np.hypot(*(p[[(far + n - 4) % n, far]] - fixed).T)
+    assert reach[0] / reach[1] == pytest.approx(1.853, abs=0.01)
+    assert R.relaxation_centre(p) is None
+
+
 def spiral_offsets(first: float, ratio: float, turn: float = 0.4) -> np.ndarray:
     """Per-tooth deviations [A] of a crack at tooth 0 that relaxes turning in the phase plane."""
     j = np.arange(Z)

@@ -419,7 +419,9 @@ def relaxation_centre(
         determine no recurrence of order ≤ ``order`` (fewer equations than unknowns, or rank-
         deficient least squares at every order, e.g. phases on one straight line), or when the
         highest order they determine is not stable (a spectral radius ≥ 1 of its companion
-        matrix: nothing to relax to; no lower order is tried then).  A relaxation of a single
+        matrix: nothing to relax to; no lower order is tried then), or when the phases do not
+        approach the fitted fixed point (the last phase of the fit no nearer to it than the
+        farthest phase: a spurious fit, not a relaxation).  A relaxation of a single
         mode determines no order-2 recurrence (the order-2 system is rank-deficient); order 1
         then fits it exactly.
 
@@ -455,8 +457,15 @@ def relaxation_centre(
         lagged = [free[k - 1 - q : k - 1 - q + equations] for q in range(k)]
         design = np.column_stack([*lagged, np.ones(equations)])
         coef, _, rank, _ = np.linalg.lstsq(design, free[k:], rcond=None)
-        if rank == design.shape[1]:
-            return _stable_fixed_point([coef[q * d : (q + 1) * d].T for q in range(k)], coef[k * d])
+        if rank < design.shape[1]:
+            continue
+        centre = _stable_fixed_point([coef[q * d : (q + 1) * d].T for q in range(k)], coef[k * d])
+        if centre is None:
+            return None
+        # a relaxation approaches its fixed point: the last free phase must lie nearer to it
+        # than the farthest phase (on the committed sets at most 0.94 of the farthest's distance)
+        reach = np.sum((p[[farthest, (farthest + free_count) % n]] - centre) ** 2, axis=1)
+        return centre if reach[1] < reach[0] else None
     return None  # e.g. phases on one straight line: no recurrence is determined
 
 
