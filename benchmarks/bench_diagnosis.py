@@ -985,13 +985,13 @@ def main() -> None:
         if args.first_draw < 1:
             parser.error(f"--first-draw must be ≥ 1, got {args.first_draw}")
         fresh(args.fresh, args.fresh_dir, args.first_draw)
-    if args.calibration:  # after --fresh, so that it sees the draws just made
-        if args.fresh_dir and not any(Path(args.fresh_dir).glob("fresh*_heldout_*")):
+    # after --fresh, so that they see the draws just made
+    if (args.calibration or args.relaxation) and args.fresh_dir:
+        if not any(Path(args.fresh_dir).glob("fresh*_heldout_*")):
             parser.error(f"--fresh-dir {args.fresh_dir} holds no fresh*_heldout_* sets")
+    if args.calibration:
         calibration(args.fresh_dir)
     if args.relaxation:
-        if args.fresh_dir and not any(Path(args.fresh_dir).glob("fresh*_heldout_*")):
-            parser.error(f"--fresh-dir {args.fresh_dir} holds no fresh*_heldout_* sets")
         relaxation(args.fresh_dir)
     if args.timing:
         timing()

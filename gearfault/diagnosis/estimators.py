@@ -679,16 +679,15 @@ class _BaseDiagnoser(BaseEstimator):
         training sections it was used on: the extrapolation to the fixed point amplifies the
         noise of the phase means, and beyond that range training says nothing about it.  While
         ``fit`` searches the radii there is no limit yet (every training section it applies
-        to is measured from it).  A model with no such
-        labelled faulty training section (``relaxation_training_sections_`` = 0, e.g. trained
-        on healthy sections only, as the paper) never uses it.
+        to is measured from it).  A model with no such labelled faulty training section
+        (``relaxation_training_sections_`` = 0, e.g. trained on healthy sections only, as the
+        paper) never uses it.
         """
         if not getattr(self, "_relaxation_ungated", False):
-            limit = float(getattr(self, "relaxation_noise_limit_", 0.0))
-            if getattr(self, "relaxation_training_sections_", 0) == 0 or prep.avg.noise > max(
-                limit * radius,
-                NOISE_FLOOR,  # the floor: rounding in the averages
-            ):
+            trained_on = getattr(self, "relaxation_training_sections_", 0)
+            limit = float(getattr(self, "relaxation_noise_limit_", 0.0)) * radius
+            # the floor keeps noise-free sections in: their averages carry rounding noise
+            if trained_on == 0 or prep.avg.noise > max(limit, NOISE_FLOOR):
                 return None
         centre = R.relaxation_centre(prep.avg.points)
         if centre is None:
