@@ -49,6 +49,12 @@
     found in DIR) both committed models' point and section macro F1 with
     ``relaxation_centre`` off (the cluster centre: the models before session 16, whose other
     fitted values are the same) and on.
+``python benchmarks/bench_diagnosis.py --revolution-profile [--fresh-dir DIR]``
+    What the one-revolution profile test (session 17) does: the sections it clears (tooth-
+    locked, averaged over P ≥ 2 revolutions, a profile without tooth structure) per set and
+    physical label, and per set both committed models' point and section macro F1 with
+    ``revolution_profile`` off (the models before session 17, whose other fitted values are
+    the same) and on.
 ``python benchmarks/bench_diagnosis.py --calibration [--fresh-dir DIR]``
     What the confidences mean: per held-out set (the committed ones, and the fresh draws
     found in DIR) and model, the right labels over all labels in bins of the point and
@@ -63,7 +69,8 @@
 ``python benchmarks/bench_diagnosis.py --fresh K [--first-draw J] [--fresh-dir DIR]``
     K further draws of each held-out recipe, draws J … J + K − 1 (J = 1 by default; draw k
     of recipe i = operating, depth, noise has seed 720 240 518 + 3 (k − 1) + i: draws 1–3
-    are those of sessions 12 and 13, 4–10 those of session 14, 11–13 of session 15), generated
+    are those of sessions 12 and 13, 4–10 those of session 14, 11–13 of session 15, 14–19 of
+    session 17), generated
     into DIR (kept and
     reused when given; a temporary directory otherwise) and scored with both committed
     reference models: how far the committed held-out scores carry.
@@ -672,8 +679,6 @@ def _relaxation_distances(est: Any, data: Any) -> tuple[Any, Any]:
 
 
 def relaxation(directory: str | None) -> None:
-    import copy
-
     from gearfault.diagnosis.evaluate import load_sections
     from gearfault.diagnosis.modelfile import load_model
 
@@ -693,25 +698,73 @@ def relaxation(directory: str | None) -> None:
             f"{np.median(m):.2f} / {np.quantile(m, 0.9):.1f} | {np.mean(r < m):.0%} | "
             f"{np.mean(r < 1):.0%} / {np.mean(m < 1):.0%} |"
         )
+    _off_on("relaxation_centre", models, _study_paths(directory))
+
+
+def _study_paths(directory: str | None) -> list[Path]:
+    """The committed sets, then the fresh draws found in ``directory``."""
     paths = [
         DATASETS / n for n in ("reference", "heldout_operating", "heldout_depth", "heldout_noise")
     ]
     if directory:
         paths += sorted(Path(directory).glob("fresh*_heldout_*"))
-    print("\npoint / section macro F1, relaxation_centre off → on\n")
-    print("| set | HDBSCAN | DBSCAN |")
-    print("|---|---|---|")
+    return paths
+
+
+def _off_on(option: str, models: dict[str, Any], paths: list[Path]) -> None:
+    """Point / section macro F1 of each model with the boolean ``option`` off and on (every
+    fitted value kept), per set."""
+    import copy
+
+    from gearfault.diagnosis.evaluate import load_sections
+
+    print(f"\npoint / section macro F1, {option} off → on\n")
+    print("| set | " + " | ".join(m.upper() for m in models) + " |")
+    print("|---|" + "---|" * len(models))
     for path in paths:
         data = load_sections(path)
         cells = []
         for est in models.values():
-            off = copy.deepcopy(est).set_params(relaxation_centre=False)  # fitted values kept
+            off = copy.deepcopy(est).set_params(**{option: False})  # fitted values kept
             a, b = _score(off, data), _score(est, data)
             cells.append(
                 f"{a['points']['macro_f1']:.4f} → {b['points']['macro_f1']:.4f} / "
                 f"{a['sections']['macro_f1']:.4f} → {b['sections']['macro_f1']:.4f}"
             )
         print(f"| {path.name} | " + " | ".join(cells) + " |", flush=True)
+
+
+def revolution_profile(directory: str | None) -> None:
+    import copy
+    from collections import Counter
+
+    from gearfault.diagnosis.evaluate import load_sections
+    from gearfault.diagnosis.modelfile import load_model
+
+    models = {
+        m: load_model(ROOT / "models" / f"reference-{m}").estimator for m in ("hdbscan", "dbscan")
+    }
+    est = models["hdbscan"]
+    off = copy.deepcopy(est).set_params(revolution_profile=False)  # fitted values kept
+    paths = _study_paths(directory)
+    print("sections called faulty with the option off and healthy with it on (HDBSCAN), by")
+    print("physical label; other changes of the section call\n")
+    print("| set | healthy | faulty | chaotic | other changes |")
+    print("|---|---|---|---|---|")
+    for path in paths:
+        data = load_sections(path)
+        before = off.diagnose(data.X, data.groups)
+        after = est.diagnose(data.X, data.groups)
+        truth = data.runs.loc[np.asarray(after.section_ids), "run_label"].to_numpy()
+        moved = before.section_labels != after.section_labels
+        cleared = moved & (before.section_labels == "faulty") & (after.section_labels == "healthy")
+        count = Counter(str(t) for t in truth[cleared])
+        print(
+            f"| {path.name} | {count['healthy']} | {count['faulty']} | {count['chaotic']} | "
+            f"{int(np.sum(moved & ~cleared))} |",
+            flush=True,
+        )
+    _off_on("revolution_profile", models, paths)
 
 
 def chaos_ceiling() -> None:
@@ -957,6 +1010,7 @@ def main() -> None:
     parser.add_argument("--boundary", action="store_true")
     parser.add_argument("--calibration", action="store_true")
     parser.add_argument("--relaxation", action="store_true")
+    parser.add_argument("--revolution-profile", action="store_true")
     parser.add_argument("--noise-training", action="store_true")
     parser.add_argument("--fresh", type=int, default=0, metavar="K")
     parser.add_argument("--first-draw", type=int, default=1, metavar="J")
@@ -986,13 +1040,15 @@ def main() -> None:
             parser.error(f"--first-draw must be ≥ 1, got {args.first_draw}")
         fresh(args.fresh, args.fresh_dir, args.first_draw)
     # after --fresh, so that they see the draws just made
-    if (args.calibration or args.relaxation) and args.fresh_dir:
+    if (args.calibration or args.relaxation or args.revolution_profile) and args.fresh_dir:
         if not any(Path(args.fresh_dir).glob("fresh*_heldout_*")):
             parser.error(f"--fresh-dir {args.fresh_dir} holds no fresh*_heldout_* sets")
     if args.calibration:
         calibration(args.fresh_dir)
     if args.relaxation:
         relaxation(args.fresh_dir)
+    if args.revolution_profile:
+        revolution_profile(args.fresh_dir)
     if args.timing:
         timing()
 

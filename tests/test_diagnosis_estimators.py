@@ -500,6 +500,122 @@ def test_symmetric_subperiod_tells_a_healthy_period_k_orbit_from_a_crack():
     assert R.symmetric_subperiod(avg3, None, 1e-3) is None  # no tooth count: no test
 
 
+def circle_offsets(
+    radius_a: float = 0.03,
+    kick_a: float = 0.0,
+    start: float = 0.0,
+    revolutions: int = 4,
+    turns: int = 5,
+) -> np.ndarray:
+    """The 20 revolutions of a healthy orbit that repeats after ``revolutions`` revolutions: a
+    circle of ``radius_a`` [A] turned ``turns`` / (``revolutions`` · z₁) of a turn per strobe
+    (``turns`` coprime with ``revolutions`` · z₁: no shorter period; each tooth sees states
+    evenly spread around the circle), plus ``kick_a`` [A] on tooth 5 of every revolution (a
+    crack)."""
+    i = np.arange(REVS * Z)
+    angle = start + 2.0 * np.pi * turns * i / (revolutions * Z)
+    off = radius_a * np.column_stack([np.cos(angle), np.sin(angle)])
+    off[i % Z == 5] += kick_a * DIRECTION
+    return off
+
+
+def circle_section(offsets: np.ndarray, noise_a: float = 0.0, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    u = offsets + noise_a * rng.normal(size=offsets.shape)
+    return CENTRE + u * np.array([AMPLITUDE, OMEGA * AMPLITUDE])
+
+
+@pytest.mark.parametrize("revolutions", [4, 6, 7])
+def test_revolution_profile_test_on_long_period_orbits(revolutions):
+    """The one-revolution profile of a healthy orbit that repeats after 4, 6 or 7 revolutions
+    is flat (each tooth sees states evenly spread around the orbit), that of a crack is not.
+    400 noisy healthy orbits of random radius and start (noise 5e-3 A per point): the
+    section's own tooth-lock test locks all 400, the F test of the profile at its significance
+    of 0.05 between 5 and 40 (expected 20, sd 4.4; 19, 19 and 15 locked) — also when 20
+    revolutions are no whole number of periods and the phases average 3 or 4 (2 or 3)
+    points.  The same orbits with a 0.015 A kick on one tooth (3× the noise of one point): all
+    locked, also at the tooth-lock test's 10⁻³.  Noise-free, the tolerance decides."""
+    rng = np.random.default_rng(revolutions)
+    period = revolutions * Z
+    healthy_locked = own_locked = cracked_locked = 0
+    for _ in range(400):
+        radius, start = rng.uniform(0.01, 0.05), rng.uniform(0, 2 * np.pi)
+        noise = 5e-3 * rng.normal(size=(REVS * Z, 2))
+        avg = R.average_by_phase(circle_offsets(radius, 0.0, start, revolutions) + noise, period)
+        own_locked += avg.tooth_locked
+        healthy_locked += R.revolution_profile_locked(avg, Z, 1e-9)  # the F test alone
+        cracked = circle_offsets(radius, 0.015, start, revolutions) + noise
+        cracked_avg = R.average_by_phase(cracked, period)
+        cracked_locked += R.revolution_profile_locked(cracked_avg, Z, 1e-3, significance=1e-3)
+    assert own_locked == 400
+    assert 5 <= healthy_locked <= 40
+    assert cracked_locked == 400
+    exact = R.average_by_phase(circle_offsets(revolutions=revolutions), period)
+    assert not R.revolution_profile_locked(exact, Z, 1e-9)  # flat to rounding
+    kicked = R.average_by_phase(circle_offsets(kick_a=0.01, revolutions=revolutions), period)
+    assert R.revolution_profile_locked(kicked, Z, 1e-3)  # tooth 5: ≈ 0.0095 A off the centre
+    assert not R.revolution_profile_locked(kicked, Z, 0.01)  # a tolerance above the crack
+    with pytest.raises(ValueError, match="teeth = 20 must be ≥ 2 and divide the number of phases"):
+        R.revolution_profile_locked(exact, 20, 1e-3)
+    with pytest.raises(ValueError, match=r"significance = 1.0 must lie in \(0, 1\)"):
+        R.revolution_profile_locked(exact, Z, 1e-3, significance=1.0)
+
+
+@pytest.mark.parametrize("cls", ESTIMATORS)
+def test_a_healthy_long_period_orbit_is_healthy_and_its_crack_is_found(cls):
+    """A noisy healthy orbit that repeats after 4 revolutions is tooth-locked at 84 phases,
+    which lie on a circle 0.03 A from its centre: without the profile test every phase is a
+    fault.  Its
+    one-revolution profile is flat, so it is healthy; with a 0.01 A kick on tooth 5 of every
+    revolution it is not, and the section is faulty."""
+    X, g = healthy_training()
+    params = {"strobes_per_revolution": Z, "eps": 2e-3, "noise_eps": 3.0}
+    est = cls(**params, section_fault_share=0.02).fit(X, None, g)
+    off = clone(est).set_params(revolution_profile=False).fit(X, None, g)
+    healthy = circle_section(circle_offsets(), 1e-3, seed=2)
+    prep = est._prepare(healthy)
+    assert prep.avg.points.shape[0] == 4 * Z and prep.avg.tooth_locked
+    d = est.diagnose(healthy)
+    assert d.section_labels[0] == "healthy" and set(d.point_labels) == {"periodic"}
+    assert off.diagnose(healthy).section_labels[0] == "faulty"
+    cracked = circle_section(circle_offsets(kick_a=0.01), 1e-3, seed=2)
+    assert est.diagnose(cracked).section_labels[0] == "faulty"
+    with pytest.raises(ValueError, match="revolution_profile = 1 must be True or False"):
+        cls(**params, revolution_profile=1).fit(X, None, g)
+
+
+@pytest.mark.parametrize("model", ["reference-dbscan", "reference-hdbscan"])
+def test_committed_healthy_long_period_runs_are_healthy(model):
+    """The reference models' false alarms of session 16 on the training set (run 6, a torus
+    averaged over 4 revolutions) and on ``heldout_depth`` (run 10, period 54 mesh periods,
+    averaged over 4 revolutions; run 234, a torus averaged over 6): tooth-locked, their
+    phases up to 64–87 Eps apart, but the teeth of their one-revolution profiles within
+    0.3–1.1 Eps of its centre (F 0.06–1.1), now healthy with every point periodic.  Without
+    the profile test each is faulty, 252–397 of 420 points faults."""
+    from pathlib import Path
+
+    from gearfault.diagnosis.evaluate import load_sections
+    from gearfault.diagnosis.modelfile import load_model
+
+    root = Path(__file__).resolve().parents[1]
+    est = load_model(root / "models" / model).estimator
+    old = clone(est).set_params(revolution_profile=False)
+    old.__dict__.update({k: v for k, v in est.__dict__.items() if k.endswith("_")})
+    for name, runs in (("reference", (6,)), ("heldout_depth", (10, 234))):
+        data = load_sections(root / "datasets" / name)
+        for rid in runs:
+            rows = data.groups == rid
+            assert data.runs.loc[rid, "run_label"] == "healthy"
+            prep = est._prepare(data.X[rows])
+            assert prep.avg.tooth_locked and prep.avg.points.shape[0] in (4 * Z, 6 * Z)
+            d = est.diagnose(data.X[rows])
+            assert d.section_labels[0] == "healthy", (name, rid)
+            assert set(d.point_labels) == {"periodic"}
+            before = old.diagnose(data.X[rows])
+            assert before.section_labels[0] == "faulty"
+            assert np.sum(before.point_labels == "fault") >= 250
+
+
 @pytest.mark.parametrize("model", ["reference-dbscan", "reference-hdbscan"])
 def test_committed_healthy_period_10_run_is_healthy(model):
     """A healthy run of period 10 mesh strobes, revolution lag 2 (run 218 of the first

@@ -13,6 +13,8 @@ import numpy as np
 import pytest
 from test_diagnosis_estimators import (
     Z,
+    circle_offsets,
+    circle_section,
     crack_offsets,
     healthy_training,
     henon,
@@ -245,6 +247,29 @@ def test_a_file_from_before_the_relaxation_centre_behaves_as_it_did(tmp_path, cl
     before = est.set_params(relaxation_centre=False).diagnose(sec).point_labels
     assert np.array_equal(old.diagnose(sec).point_labels, before)
     assert not np.array_equal(before, now.diagnose(sec).point_labels)
+
+
+@pytest.mark.parametrize("cls", [DBSCANDiagnoser, HDBSCANDiagnoser])
+def test_a_file_from_before_the_revolution_profile_behaves_as_it_did(tmp_path, cls):
+    """A file without the ``revolution_profile`` option loads with it off: a healthy orbit
+    that repeats after 4 revolutions is faulty there, as it was when written; a current
+    file calls it healthy."""
+    X, g = healthy_training()
+    est = cls(strobes_per_revolution=Z, eps=2e-3, noise_eps=3.0, section_fault_share=0.02)
+    est.fit(X, None, g)
+    sec = circle_section(circle_offsets(), 1e-3, seed=2)
+    json_path, _ = save_model(tmp_path / "now", est, input_spec={}, card=CARD)
+    now = load_model(json_path).estimator
+    assert now.revolution_profile is True
+    assert now.diagnose(sec).section_labels[0] == "healthy"
+    doc = json.loads(json_path.read_text())
+    del doc["params"]["revolution_profile"]
+    reseal(json_path, doc)
+    old = load_model(json_path).estimator
+    assert old.revolution_profile is False
+    before = est.set_params(revolution_profile=False).diagnose(sec)
+    assert before.section_labels[0] == "faulty"
+    assert np.array_equal(old.diagnose(sec).point_labels, before.point_labels)
 
 
 def test_version_rule_and_paths():

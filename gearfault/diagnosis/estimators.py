@@ -26,7 +26,10 @@ chaotic, each with a confidence.  Two ways of defining "the healthy density" (``
        and every original point takes its phase's label.  In such a revolution the phases are
        measured not from the cluster centre but, where the relaxation resolves it, from the
        healthy orbit's state the teeth after the crack relax towards
-       (``relaxation_centre``; :func:`gearfault.diagnosis.rules.relaxation_centre`);
+       (``relaxation_centre``; :func:`gearfault.diagnosis.rules.relaxation_centre`).  A
+       tooth-locked section averaged over P ≥ 2 revolutions whose one-revolution profile
+       shows no tooth is a healthy long-period motion: every phase is on the attractor
+       (``revolution_profile``; :func:`gearfault.diagnosis.rules.revolution_profile_locked`);
     4. the section is faulty when its share of fault points reaches the fitted threshold.
 
     ``fit`` learns only hyper-parameters here: ω̂ of the scaling, Eps (see below), the chaos
@@ -480,6 +483,10 @@ class _BaseDiagnoser(BaseEstimator):
             raise ValueError(
                 f"relaxation_centre = {self.relaxation_centre!r} must be True or False"
             )
+        if not isinstance(self.revolution_profile, bool | np.bool_):
+            raise ValueError(
+                f"revolution_profile = {self.revolution_profile!r} must be True or False"
+            )
         _check_choice("reference", self.reference, REFERENCES)
         _check_choice("scaling", self.scaling, ("auto", *SCALINGS))
         if self.reference == "section" and self.scaling == "global-robust":
@@ -638,7 +645,9 @@ class _BaseDiagnoser(BaseEstimator):
         revolution, only the fault phases of the cracked tooth's arc are kept
         (:func:`crack_arc_phases`); with ``relaxation_centre`` such a revolution's phases are
         measured from the healthy state its relaxation points to
-        (:meth:`_relaxation_result`) where that is resolved.
+        (:meth:`_relaxation_result`) where that is resolved.  With ``revolution_profile`` a
+        tooth-locked section averaged over P ≥ 2 revolutions is healthy when its
+        one-revolution profile is not tooth-locked (:meth:`_no_revolution_profile`).
         """
         pts = prep.avg.points
         n = pts.shape[0]
@@ -652,6 +661,8 @@ class _BaseDiagnoser(BaseEstimator):
             k = R.symmetric_subperiod(prep.avg, self.strobes_per_revolution, eps)
             if k is not None:
                 return _PhaseResult(np.zeros(n, bool), np.ones(n), np.arange(n, dtype=np.int64) % k)
+            if self.revolution_profile and self._no_revolution_profile(prep, eps):
+                return _PhaseResult(np.zeros(n, bool), np.ones(n), np.zeros(n, dtype=np.int64))
         if finite:
             radius = eps if locked else self._radius(prep, eps, noise_eps)
         else:  # a curve sampled with gaps: points within the sampling gap are on it
@@ -668,6 +679,16 @@ class _BaseDiagnoser(BaseEstimator):
                 confidence = np.where(cleared, 0.5, res.confidence)
                 return _PhaseResult(keep, confidence, cluster, res.distance, res.relaxed)
         return res
+
+    def _no_revolution_profile(self, prep: _Prepared, eps: float) -> bool:
+        """True for a section averaged over P ≥ 2 revolutions whose one-revolution profile
+        shows no tooth (:func:`~gearfault.diagnosis.rules.revolution_profile_locked`): a healthy
+        motion that comes back after P revolutions, whose every phase is on the attractor."""
+        z = self.strobes_per_revolution
+        n = prep.avg.points.shape[0]
+        if z is None or z < 2 or n <= z or n % z:
+            return False
+        return not R.revolution_profile_locked(prep.avg, z, eps)
 
     def _relaxation_result(self, prep: _Prepared, radius: float) -> _PhaseResult | None:
         """Phases of a tooth-locked one-revolution section measured from its relaxation centre.
@@ -1283,6 +1304,12 @@ class DBSCANDiagnoser(_BaseDiagnoser):
         and the averaged-point noise is within the range of the training sections it was
         used on (``relaxation_noise_limit_``).  False: the cluster centre, as model files
         written before this option.
+    revolution_profile : bool
+        Section mode: a tooth-locked section averaged over P ≥ 2 revolutions is judged healthy
+        (every phase on the attractor) when its one-revolution profile shows no tooth, i.e. is
+        not tooth-locked itself (:func:`gearfault.diagnosis.rules.revolution_profile_locked`):
+        a crack repeats every revolution, a healthy long-period motion need not.  False: such
+        a section's phases are judged as they are, as model files written before this option.
     """
 
     def __init__(
@@ -1310,6 +1337,7 @@ class DBSCANDiagnoser(_BaseDiagnoser):
         sharpness: float = 6.0,
         crack_arc: bool = True,
         relaxation_centre: bool = True,
+        revolution_profile: bool = True,
     ) -> None:
         self.min_samples = min_samples
         self.eps = eps
@@ -1333,6 +1361,7 @@ class DBSCANDiagnoser(_BaseDiagnoser):
         self.sharpness = sharpness
         self.crack_arc = crack_arc
         self.relaxation_centre = relaxation_centre
+        self.revolution_profile = revolution_profile
 
     def _specific_checks(self) -> None:
         return None
@@ -1562,6 +1591,7 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
         sharpness: float = 6.0,
         crack_arc: bool = True,
         relaxation_centre: bool = True,
+        revolution_profile: bool = True,
     ) -> None:
         self.min_samples = min_samples
         self.min_cluster_size = min_cluster_size
@@ -1587,6 +1617,7 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
         self.sharpness = sharpness
         self.crack_arc = crack_arc
         self.relaxation_centre = relaxation_centre
+        self.revolution_profile = revolution_profile
 
     def _specific_checks(self) -> None:
         _check_count("min_cluster_size", self.min_cluster_size, 2, 100000)

@@ -59,7 +59,11 @@ ESTIMATORS: dict[str, type] = {
     "HDBSCANDiagnoser": HDBSCANDiagnoser,
 }
 _TUPLE_PARAMS = ("eps_factors",)
-_LEGACY_PARAMS: dict[str, Any] = {"crack_arc": False, "relaxation_centre": False}
+_LEGACY_PARAMS: dict[str, Any] = {
+    "crack_arc": False,
+    "relaxation_centre": False,
+    "revolution_profile": False,
+}
 """Estimator options added after format version 1 was fixed, with the value that reproduces
 what a file written without them did."""
 

@@ -110,6 +110,12 @@ DEFAULT_DETERMINISM_THRESHOLD = 0.6
 DEFAULT_DIVERGENCE_THRESHOLD = 0.35
 LOCK_SIGNIFICANCE = 1e-3
 """False-lock probability of the tooth-lock F test on a section without tooth structure."""
+PROFILE_SIGNIFICANCE = 0.05
+"""Significance of the one-revolution profile test (:func:`revolution_profile_locked`).  The
+test vetoes a crack, so the error to keep rare is a crack's profile found flat: a section is
+cleared only when its profile is not even weakly significant.  On the reference set's noisy
+copies (40 and 30 dB, two noise seeds each) the labelled faulty sections it applies to reach
+p = 0.013 (run 161, 2 mm, 30 dB), which rules out the tooth-lock test's 10⁻³ and 10⁻²."""
 EXACT_RECURRENCE = 0.02
 """Recurrence error at or below which a section repeats exactly (RK4 strobes of a periodic
 motion: ~1e-13; the pair's quasi-periodic tori: 0.06–0.3; noise-dominated sections: ≈ 1)."""
@@ -381,6 +387,96 @@ def symmetric_subperiod(avg: AveragedSection, teeth: int | None, tolerance: floa
             if stat <= float(fisher.isf(LOCK_SIGNIFICANCE, df, avg.within_dof)):
                 return k
     return None
+
+
+def revolution_profile_locked(
+    avg: AveragedSection,
+    teeth: int,
+    tolerance: float,
+    significance: float = PROFILE_SIGNIFICANCE,
+) -> bool:
+    """Whether the one-revolution profile of a section averaged over P ≥ 2 revolutions is
+    tooth-locked.
+
+    A crack excites the pair once per pinion revolution, at the same tooth, so a cracked
+    pinion's section carries structure that repeats every revolution, whatever else the
+    motion does: its *profile* — the mean over the P revolutions of the averaged period of
+    each tooth's phase means — shows the cracked tooth.  A healthy motion that comes back only
+    after P ≥ 2 revolutions (a long-period orbit or a torus that the tooth-lock test finds
+    locked at P·z₁ phases) need not: when its P states at one tooth spread evenly around the
+    orbit, as on a rotation-like torus, their mean is nearly the same at every tooth (a
+    generic long orbit's profile need not be flat; it is then not cleared).  With ``m_pj``
+    the mean of the ``c_pj`` points of phase p·z₁ + j, the profile is
+    ``t_j = (1/P) Σ_p m_pj``, whose measurement-noise variance is ``σ² v_j`` with
+    ``v_j = (1/P²) Σ_p 1/c_pj``; the test statistic is
+    ``F = (Σ_j |t_j − t̄|² / v_j / d(z₁ − 1)) / s_w²``, ``t̄`` the ``1/v_j``-weighted mean of the
+    profile and ``s_w²`` the pooled within-phase variance of the P·z₁ phases.  For a section
+    that repeats exactly after P revolutions, seen through white noise, and has no structure
+    that repeats every revolution, F follows Fisher's F distribution with (d(z₁ − 1),
+    ``avg.within_dof``) degrees of freedom (approximately when the coordinates' noise levels
+    differ); locked when above its 1 − ``significance`` quantile.  A section that does not
+    repeat exactly after P revolutions (a torus, an orbit whose period P·z₁ does not divide)
+    has its orbit's mismatch in ``s_w²`` as well, which makes the test less sensitive.
+
+    Parameters
+    ----------
+    avg : AveragedSection
+        The section averaged over its P·z₁ phases, in strobe order (P ≥ 1).
+    teeth : int
+        Strobes per pinion revolution, z₁ (≥ 2; the number of phases must be a multiple).
+    tolerance : float
+        Radius within which the profile counts as one state [the units of ``avg.points``]:
+        when no tooth's profile point is further than this from ``t̄``, the profile is not
+        locked whatever F says (and without within-phase noise this alone decides).
+    significance : float
+        Probability, in (0, 1), that a profile without tooth structure is found locked
+        (default :data:`PROFILE_SIGNIFICANCE`).
+
+    Returns
+    -------
+    bool
+        True when the one-revolution profile shows tooth structure beyond the noise.
+
+    Examples
+    --------
+    A healthy orbit that repeats after 4 revolutions of z₁ = 21 strobes, turning 5/84 of a
+    turn per strobe on a circle, has a flat profile: each tooth sees four states a quarter
+    turn apart.  A kick on one tooth every revolution shows.
+
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> angle = 2 * np.pi * 5 * np.arange(420) / 84
+    >>> orbit = 0.03 * np.column_stack([np.cos(angle), np.sin(angle)])
+    >>> avg = average_by_phase(orbit + 1e-3 * rng.standard_normal((420, 2)), 84)
+    >>> avg.tooth_locked, revolution_profile_locked(avg, 21, 1e-3)
+    (True, False)
+    >>> orbit[np.arange(420) % 21 == 5] += 0.01
+    >>> avg = average_by_phase(orbit + 1e-3 * rng.standard_normal((420, 2)), 84)
+    >>> revolution_profile_locked(avg, 21, 1e-3)
+    True
+    """
+    from scipy.stats import f as fisher
+
+    pts = np.asarray(avg.points, dtype=np.float64)
+    n, d = pts.shape
+    if teeth < 2 or n % teeth:
+        raise ValueError(f"teeth = {teeth} must be ≥ 2 and divide the number of phases ({n})")
+    if not 0.0 < significance < 1.0:
+        raise ValueError(f"significance = {significance} must lie in (0, 1)")
+    revolutions = n // teeth
+    means = pts.reshape(revolutions, teeth, d)  # phase p·z₁ + j → [p, j]
+    counts = avg.counts.astype(np.float64).reshape(revolutions, teeth)
+    profile = means.mean(axis=0)
+    weight = revolutions**2 / np.sum(1.0 / counts, axis=0)  # 1 / v_j
+    centre = np.sum(profile * weight[:, None], axis=0) / weight.sum()
+    dev2 = np.sum((profile - centre) ** 2, axis=1)
+    if float(np.sqrt(dev2.max())) <= tolerance:
+        return False
+    if avg.within_variance <= 0 or avg.within_dof <= 0:
+        return True  # noise-free (or unaveraged) and a tooth beyond the tolerance
+    df = d * (teeth - 1)
+    stat = float(np.sum(weight * dev2)) / df / avg.within_variance
+    return stat > float(fisher.isf(significance, df, avg.within_dof))
 
 
 def relaxation_centre(
