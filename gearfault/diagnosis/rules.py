@@ -42,7 +42,11 @@ quasi-periodic torus stays predictable.  Per section (normalised units,
 **Tooth-lock test** (:class:`AveragedSection`): one-way analysis of variance of the points by
 phase, ``F = (SS_between / d(P·z₁ − 1)) / (SS_within / d(n − P·z₁))``; under "no tooth-locked
 structure + white measurement noise" F follows Fisher's F distribution with those degrees of
-freedom, and the section is tooth-locked when F exceeds its 1 − 10⁻³ quantile.
+freedom, and the section is tooth-locked when F exceeds its 1 − 10⁻³ quantile.  A section
+averaged over P ≥ 2 revolutions is tested once more on its **one-revolution profile** (the
+phase means averaged over the P revolutions, tooth by tooth; :func:`revolution_profile_locked`):
+a crack repeats every revolution, a healthy orbit that comes back only after P revolutions
+need not.
 
 **Chaos rule** (:class:`ChaosRule`): chaotic ⇔ ``recurrence > τ_r`` and ``determinism < τ_d``
 and ``divergence > τ_h``.  Exact recurrence (a regular section, faulty or not) fails the first
