@@ -652,6 +652,15 @@ def calibration(directory: str | None) -> None:
     print("\n".join(summary))
 
 
+def _reference_models() -> dict[str, Any]:
+    """The committed reference estimators, HDBSCAN first."""
+    from gearfault.diagnosis.modelfile import load_model
+
+    return {
+        m: load_model(ROOT / "models" / f"reference-{m}").estimator for m in ("hdbscan", "dbscan")
+    }
+
+
 def _relaxation_distances(est: Any, data: Any) -> tuple[Any, Any]:
     """Distances [Eps] of the relaxation centre and of the section median from the healthy
     twin's state, over the sections where the model measures from the relaxation centre and
@@ -680,11 +689,8 @@ def _relaxation_distances(est: Any, data: Any) -> tuple[Any, Any]:
 
 def relaxation(directory: str | None) -> None:
     from gearfault.diagnosis.evaluate import load_sections
-    from gearfault.diagnosis.modelfile import load_model
 
-    models = {
-        m: load_model(ROOT / "models" / f"reference-{m}").estimator for m in ("hdbscan", "dbscan")
-    }
+    models = _reference_models()
     print("distance from the healthy twin's state [Eps], HDBSCAN model's sections\n")
     print(
         "| set | sections | relaxation centre: median / 90 % | section median: median / 90 % "
@@ -739,11 +745,8 @@ def revolution_profile(directory: str | None) -> None:
     from collections import Counter
 
     from gearfault.diagnosis.evaluate import load_sections
-    from gearfault.diagnosis.modelfile import load_model
 
-    models = {
-        m: load_model(ROOT / "models" / f"reference-{m}").estimator for m in ("hdbscan", "dbscan")
-    }
+    models = _reference_models()
     est = models["hdbscan"]
     off = copy.deepcopy(est).set_params(revolution_profile=False)  # fitted values kept
     paths = _study_paths(directory)
@@ -885,14 +888,11 @@ def fresh(draws: int, directory: str | None, first: int = 1) -> None:
     import tempfile
 
     from gearfault.diagnosis.evaluate import load_sections
-    from gearfault.diagnosis.modelfile import load_model
     from gearfault.simulator.dataset import generate_dataset
     from gearfault.simulator.recipe import load_recipe
 
     root = Path(directory) if directory else Path(tempfile.mkdtemp(prefix="gearfault-fresh-"))
-    models = {
-        m: load_model(ROOT / "models" / f"reference-{m}").estimator for m in ("hdbscan", "dbscan")
-    }
+    models = _reference_models()
     names = ("heldout_operating", "heldout_depth", "heldout_noise")
     print(
         "| draw | set | seed | model | point macro F1 | section macro F1 | q ≥ 1 mm found | "

@@ -475,18 +475,10 @@ class _BaseDiagnoser(BaseEstimator):
     # parameters shared by both estimators; subclasses list theirs in __init__
     def _common_checks(self) -> None:
         _check_count("min_samples", self.min_samples, 2, 10000)
-        if not isinstance(self.use_labels, bool | np.bool_):
-            raise ValueError(f"use_labels = {self.use_labels!r} must be True or False")
-        if not isinstance(self.crack_arc, bool | np.bool_):
-            raise ValueError(f"crack_arc = {self.crack_arc!r} must be True or False")
-        if not isinstance(self.relaxation_centre, bool | np.bool_):
-            raise ValueError(
-                f"relaxation_centre = {self.relaxation_centre!r} must be True or False"
-            )
-        if not isinstance(self.revolution_profile, bool | np.bool_):
-            raise ValueError(
-                f"revolution_profile = {self.revolution_profile!r} must be True or False"
-            )
+        for name in ("use_labels", "crack_arc", "relaxation_centre", "revolution_profile"):
+            value = getattr(self, name)
+            if not isinstance(value, bool | np.bool_):
+                raise ValueError(f"{name} = {value!r} must be True or False")
         _check_choice("reference", self.reference, REFERENCES)
         _check_choice("scaling", self.scaling, ("auto", *SCALINGS))
         if self.reference == "section" and self.scaling == "global-robust":

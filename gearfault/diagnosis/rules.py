@@ -367,8 +367,6 @@ def symmetric_subperiod(avg: AveragedSection, teeth: int | None, tolerance: floa
     -------
     int or None
     """
-    from scipy.stats import f as fisher
-
     pts, counts = avg.points, avg.counts
     n, d = pts.shape
     if teeth is None or n < 4:
@@ -386,11 +384,20 @@ def symmetric_subperiod(avg: AveragedSection, teeth: int | None, tolerance: floa
         if float(np.sqrt(dev2.max())) <= tolerance:
             return k
         if avg.within_variance > 0 and avg.within_dof > 0:
-            df = d * (n - k)
-            stat = float(np.sum(w * dev2)) / df / avg.within_variance
-            if stat <= float(fisher.isf(LOCK_SIGNIFICANCE, df, avg.within_dof)):
+            if not _beyond_noise(avg, float(np.sum(w * dev2)), d * (n - k), LOCK_SIGNIFICANCE):
                 return k
     return None
+
+
+def _beyond_noise(avg: AveragedSection, weighted_ss: float, df: int, significance: float) -> bool:
+    """Whether a structure's noise-weighted sum of squares ``weighted_ss`` (``df`` degrees of
+    freedom, in units where one point's noise variance is ``avg.within_variance``) exceeds what
+    the within-phase noise explains: ``F = (weighted_ss / df) / s_w²`` above the 1 −
+    ``significance`` quantile of F(df, ``avg.within_dof``)."""
+    from scipy.stats import f as fisher
+
+    stat = weighted_ss / df / avg.within_variance
+    return stat > float(fisher.isf(significance, df, avg.within_dof))
 
 
 def revolution_profile_locked(
@@ -459,8 +466,6 @@ def revolution_profile_locked(
     >>> revolution_profile_locked(avg, 21, 1e-3)
     True
     """
-    from scipy.stats import f as fisher
-
     pts = np.asarray(avg.points, dtype=np.float64)
     n, d = pts.shape
     if teeth < 2 or n % teeth:
@@ -478,9 +483,7 @@ def revolution_profile_locked(
         return False
     if avg.within_variance <= 0 or avg.within_dof <= 0:
         return True  # noise-free (or unaveraged) and a tooth beyond the tolerance
-    df = d * (teeth - 1)
-    stat = float(np.sum(weight * dev2)) / df / avg.within_variance
-    return stat > float(fisher.isf(significance, df, avg.within_dof))
+    return _beyond_noise(avg, float(np.sum(weight * dev2)), d * (teeth - 1), significance)
 
 
 def relaxation_centre(
