@@ -458,6 +458,67 @@ def test_quasi_periodic_torus_is_regular(cls):
     assert d.descriptors[0].divergence < 0.1
 
 
+def period3_section(kick_a: float, rng: np.random.Generator) -> np.ndarray:
+    """Offsets [A] of a healthy period-3 orbit at three random levels, with ``kick_a`` [A] on
+    tooth 0 of every revolution (a small crack), seen through 5e-3 A of noise per point."""
+    n = REVS * Z
+    levels = rng.uniform(-0.05, 0.05, 3)
+    orbit = levels[np.arange(n) % 3][:, None] * DIRECTION[None, :]
+    orbit[np.arange(n) % Z == 0] += kick_a * DIRECTION
+    return orbit + 5e-3 * rng.normal(size=(n, 2))
+
+
+def test_subperiod_test_size_and_the_noisy_cracks_it_clears():
+    """The sub-period test's F null holds: over 400 noisy healthy period-3 orbits a sub-period
+    is refused in about ``significance`` of them (at 0.05: 20 expected, sd 4.4, 19 measured;
+    at 10⁻³: 1).  A crack of 0.006 A on one tooth of such an orbit (1.2 × the noise of one
+    point, 5.4 × that of its phase mean) is cleared as a healthy period-3 motion in 297 of 400
+    at 10⁻³ and in 97 at 0.05."""
+    rng = np.random.default_rng(21)
+    refused = {1e-3: 0, 0.05: 0}
+    cleared = {1e-3: 0, 0.05: 0}
+    for _ in range(400):
+        healthy = R.average_by_phase(period3_section(0.0, rng), Z)
+        cracked = R.average_by_phase(period3_section(0.006, rng), Z)
+        for level in refused:
+            refused[level] += R.symmetric_subperiod(healthy, Z, 1e-9, level) != 3
+            cleared[level] += R.symmetric_subperiod(cracked, Z, 1e-9, level) == 3
+    assert 5 <= refused[0.05] <= 40
+    assert refused[1e-3] <= 3
+    assert cleared[1e-3] >= 200
+    assert cleared[0.05] <= 150
+    assert R.SUBPERIOD_SIGNIFICANCE == 1e-3
+    with pytest.raises(ValueError, match=r"significance = 0.0 must lie in \(0, 1\)"):
+        R.symmetric_subperiod(healthy, Z, 1e-9, 0.0)
+
+
+@pytest.mark.parametrize("cls", [DBSCANDiagnoser, HDBSCANDiagnoser])
+def test_subperiod_significance_trades_a_noisy_crack_for_healthy_period_k_motions(cls):
+    """A 0.006 A crack on a noisy healthy period-3 orbit whose asymmetry p-value lies between
+    10⁻³ and 0.05: cleared as a healthy period-3 motion at the default
+    ``subperiod_significance`` (10⁻³), faulty at 0.05; the healthy orbit itself is healthy at
+    both."""
+    X, g = healthy_training()
+    params = {"strobes_per_revolution": Z, "eps": 2e-3, "noise_eps": 3.0}
+    est = cls(**params, section_fault_share=0.02).fit(X, None, g)
+    assert est.subperiod_significance == R.SUBPERIOD_SIGNIFICANCE == 1e-3
+    wider = clone(est).set_params(subperiod_significance=0.05).fit(X, None, g)
+    scale = np.array([AMPLITUDE, OMEGA * AMPLITUDE])
+    healthy = CENTRE + period3_section(0.0, np.random.default_rng(2)) * scale
+    cracked = CENTRE + period3_section(0.006, np.random.default_rng(2)) * scale  # same noise
+    avg = est._prepare(cracked).avg
+    assert avg.tooth_locked and avg.points.shape[0] == Z
+    assert R.symmetric_subperiod(avg, Z, 1e-9, 1e-3) == 3
+    assert R.symmetric_subperiod(avg, Z, 1e-9, 0.05) is None
+    assert est.diagnose(cracked).section_labels[0] == "healthy"
+    assert wider.diagnose(cracked).section_labels[0] == "faulty"
+    for model in (est, wider):
+        assert model.diagnose(healthy).section_labels[0] == "healthy"
+    for bad in (0.0, 0.6, "0.05", True):
+        with pytest.raises(ValueError, match="subperiod_significance"):
+            cls(**params, subperiod_significance=bad).fit(X, None, g)
+
+
 def test_strobe_period_is_the_first_exact_lag_that_is_no_whole_revolution():
     rng = np.random.default_rng(3)
     states = rng.normal(size=(10, 2))

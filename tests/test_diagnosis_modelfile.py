@@ -12,6 +12,9 @@ from typing import Any
 import numpy as np
 import pytest
 from test_diagnosis_estimators import (
+    AMPLITUDE,
+    CENTRE,
+    OMEGA,
     Z,
     circle_offsets,
     circle_section,
@@ -19,6 +22,7 @@ from test_diagnosis_estimators import (
     healthy_training,
     henon,
     labelled_training,
+    period3_section,
     reference_data,
     section,
     spiral_offsets,
@@ -269,6 +273,30 @@ def test_a_file_from_before_the_revolution_profile_behaves_as_it_did(tmp_path, c
     assert old.revolution_profile is False
     before = est.set_params(revolution_profile=False).diagnose(sec)
     assert before.section_labels[0] == "faulty"
+    assert np.array_equal(old.diagnose(sec).point_labels, before.point_labels)
+
+
+@pytest.mark.parametrize("cls", [DBSCANDiagnoser, HDBSCANDiagnoser])
+def test_subperiod_significance_is_kept_by_the_file_and_old_files_use_10_3(tmp_path, cls):
+    """A model saved with ``subperiod_significance=0.05`` loads with it and calls a small
+    crack on a noisy period-3 orbit faulty; the same file without the key (as written before
+    the option) loads with 10⁻³, the level it used, and clears the crack as before."""
+    X, g = healthy_training()
+    est = cls(strobes_per_revolution=Z, eps=2e-3, noise_eps=3.0, section_fault_share=0.02)
+    est.set_params(subperiod_significance=0.05).fit(X, None, g)
+    scale = np.array([AMPLITUDE, OMEGA * AMPLITUDE])
+    sec = CENTRE + period3_section(0.006, np.random.default_rng(2)) * scale
+    json_path, _ = save_model(tmp_path / "now", est, input_spec={}, card=CARD)
+    now = load_model(json_path).estimator
+    assert now.subperiod_significance == 0.05
+    assert now.diagnose(sec).section_labels[0] == "faulty"
+    doc = json.loads(json_path.read_text())
+    del doc["params"]["subperiod_significance"]
+    reseal(json_path, doc)
+    old = load_model(json_path).estimator
+    assert old.subperiod_significance == 1e-3
+    before = est.set_params(subperiod_significance=1e-3).diagnose(sec)
+    assert before.section_labels[0] == "healthy"
     assert np.array_equal(old.diagnose(sec).point_labels, before.point_labels)
 
 

@@ -30,6 +30,9 @@ chaotic, each with a confidence.  Two ways of defining "the healthy density" (``
        tooth-locked section averaged over P ≥ 2 revolutions whose one-revolution profile
        shows no tooth is a healthy long-period motion: every phase is on the attractor
        (``revolution_profile``; :func:`gearfault.diagnosis.rules.revolution_profile_locked`);
+       so is a tooth-locked section whose averaged period maps onto itself under a shift by
+       k phases, z₁ ∤ k, within the noise (a healthy period-k motion; the residual F test at
+       ``subperiod_significance``, :func:`gearfault.diagnosis.rules.symmetric_subperiod`);
     4. the section is faulty when its share of fault points reaches the fitted threshold.
 
     ``fit`` learns only hyper-parameters here: ω̂ of the scaling, Eps (see below), the chaos
@@ -515,6 +518,7 @@ class _BaseDiagnoser(BaseEstimator):
         _check_count("n_eps", self.n_eps, 1, 1000)
         _check_number("sharpness", self.sharpness, 0.0, 1e3, lo_open=True)
         _check_choice("metric", self.metric, ("euclidean", "chebyshev"))
+        _check_number("subperiod_significance", self.subperiod_significance, 0.0, 0.5, lo_open=True)
 
     # -- subclass hooks ------------------------------------------------------------------------
     def _specific_checks(self) -> None:  # pragma: no cover - overridden
@@ -650,7 +654,9 @@ class _BaseDiagnoser(BaseEstimator):
         finite = _finite(prep.desc)
         locked = prep.avg.tooth_locked and finite
         if locked:  # is the phase structure tooth-symmetric (a healthy period-k motion)?
-            k = R.symmetric_subperiod(prep.avg, self.strobes_per_revolution, eps)
+            k = R.symmetric_subperiod(
+                prep.avg, self.strobes_per_revolution, eps, float(self.subperiod_significance)
+            )
             if k is not None:
                 return _PhaseResult(np.zeros(n, bool), np.ones(n), np.arange(n, dtype=np.int64) % k)
             if self.revolution_profile and self._no_revolution_profile(prep, eps):
@@ -1302,6 +1308,17 @@ class DBSCANDiagnoser(_BaseDiagnoser):
         not tooth-locked itself (:func:`gearfault.diagnosis.rules.revolution_profile_locked`):
         a crack repeats every revolution, a healthy long-period motion need not.  False: such
         a section's phases are judged as they are, as model files written before this option.
+    subperiod_significance : float
+        Section mode, in (0, 0.5]: significance of the sub-period test that calls a
+        tooth-locked section a healthy period-k motion
+        (:func:`gearfault.diagnosis.rules.symmetric_subperiod`); a sub-period is accepted
+        when the residual about its residue classes is not significant at this level (or
+        every phase lies within ``eps`` of its class mean).
+        The test clears a crack, so a larger level finds more cracks hidden in noisy period-k
+        motions and refuses more healthy ones: measured over 25 fresh draws of each held-out
+        recipe, 0.05 instead of the default 10⁻³ (the tooth-lock test's level, which model
+        files written before this option used) finds 51.4 % instead of 49.3 % of the
+        q ≥ 1 mm cracks at 25–35 dB and raises the false alarms there from 1.6 % to 2.05 %.
     """
 
     def __init__(
@@ -1330,6 +1347,7 @@ class DBSCANDiagnoser(_BaseDiagnoser):
         crack_arc: bool = True,
         relaxation_centre: bool = True,
         revolution_profile: bool = True,
+        subperiod_significance: float = R.SUBPERIOD_SIGNIFICANCE,
     ) -> None:
         self.min_samples = min_samples
         self.eps = eps
@@ -1354,6 +1372,7 @@ class DBSCANDiagnoser(_BaseDiagnoser):
         self.crack_arc = crack_arc
         self.relaxation_centre = relaxation_centre
         self.revolution_profile = revolution_profile
+        self.subperiod_significance = subperiod_significance
 
     def _specific_checks(self) -> None:
         return None
@@ -1584,6 +1603,7 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
         crack_arc: bool = True,
         relaxation_centre: bool = True,
         revolution_profile: bool = True,
+        subperiod_significance: float = R.SUBPERIOD_SIGNIFICANCE,
     ) -> None:
         self.min_samples = min_samples
         self.min_cluster_size = min_cluster_size
@@ -1610,6 +1630,7 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
         self.crack_arc = crack_arc
         self.relaxation_centre = relaxation_centre
         self.revolution_profile = revolution_profile
+        self.subperiod_significance = subperiod_significance
 
     def _specific_checks(self) -> None:
         _check_count("min_cluster_size", self.min_cluster_size, 2, 100000)

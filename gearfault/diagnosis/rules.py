@@ -91,6 +91,7 @@ __all__ = [
     "EXACT_RECURRENCE",
     "LOCK_SIGNIFICANCE",
     "NOISE_RESIDUAL_SIGMAS",
+    "SUBPERIOD_SIGNIFICANCE",
     "AveragedSection",
     "ChaosRule",
     "SectionDescriptors",
@@ -114,6 +115,16 @@ DEFAULT_DETERMINISM_THRESHOLD = 0.6
 DEFAULT_DIVERGENCE_THRESHOLD = 0.35
 LOCK_SIGNIFICANCE = 1e-3
 """False-lock probability of the tooth-lock F test on a section without tooth structure."""
+SUBPERIOD_SIGNIFICANCE = 1e-3
+"""Default significance of the sub-period test (:func:`symmetric_subperiod`), the tooth-lock
+test's level.  The test clears a crack (a tooth-locked section whose residue classes agree is a
+healthy period-k motion), so a larger level clears fewer noisy cracks and refuses more healthy
+period-k motions seen through noise.  0.05 was measured in session 18 and not made the
+default: on the reference set's noisy copies it found 1, 1 and 2 more of the 35 faulty
+sections at 40, 30 and 20 dB with no healthy one called faulty, but over 25 fresh draws of
+each held-out recipe it found 34 more of 1 628 noisy q ≥ 1 mm cracks (49.3 → 51.4 %) at 9
+more of 2 050 noisy false alarms (1.6 → 2.05 %), and 3 and 1 more false alarms on the clean
+depth and operating draws."""
 PROFILE_SIGNIFICANCE = 0.05
 """Significance of the one-revolution profile test (:func:`revolution_profile_locked`).  The
 test vetoes a crack, so the error to keep rare is a crack's profile found flat: a section is
@@ -353,20 +364,41 @@ def average_by_phase(u: FloatArray, period: int | None) -> AveragedSection:
     return AveragedSection(means, phase, counts, noise, float(stat), locked, ss_w / df_w, df_w)
 
 
-def symmetric_subperiod(avg: AveragedSection, teeth: int | None, tolerance: float) -> int | None:
+def symmetric_subperiod(
+    avg: AveragedSection,
+    teeth: int | None,
+    tolerance: float,
+    significance: float = SUBPERIOD_SIGNIFICANCE,
+) -> int | None:
     """The smallest cyclic sub-period k ≥ 2 of an averaged revolution that z₁ does not divide.
 
     A crack breaks the symmetry between the teeth, so the averaged revolution of a cracked
     pinion maps onto itself only under shifts by multiples of z₁, while a healthy period-k
     motion (z₁ ∤ k) maps onto itself under a shift by k.  Sub-period k is accepted when the
     phase means of one residue class (phase mod k) agree: their spread about the class means
-    is not significant against the within-phase noise (F test at ``LOCK_SIGNIFICANCE``), or
-    every phase lies within ``tolerance`` of its class mean (noise-free data).
+    is not significant against the within-phase noise (F test at ``significance``), or every
+    phase lies within ``tolerance`` of its class mean (noise-free data).
+
+    Parameters
+    ----------
+    avg : AveragedSection
+        The section averaged over its phases, in strobe order.
+    teeth : int or None
+        Strobes per pinion revolution, z₁ (None: no test).
+    tolerance : float
+        Radius within which the phases of one residue class count as one state [the units of
+        ``avg.points``].
+    significance : float
+        Probability, in (0, 1), that a healthy period-k section seen through white noise is
+        not accepted as one (default :data:`SUBPERIOD_SIGNIFICANCE`, 10⁻³).
 
     Returns
     -------
     int or None
+        The sub-period, or None when no k is accepted.
     """
+    if not 0.0 < significance < 1.0:
+        raise ValueError(f"significance = {significance} must lie in (0, 1)")
     pts, counts = avg.points, avg.counts
     n, d = pts.shape
     if teeth is None or n < 4:
@@ -384,7 +416,7 @@ def symmetric_subperiod(avg: AveragedSection, teeth: int | None, tolerance: floa
         if float(np.sqrt(dev2.max())) <= tolerance:
             return k
         if avg.within_variance > 0 and avg.within_dof > 0:
-            if not _beyond_noise(avg, float(np.sum(w * dev2)), d * (n - k), LOCK_SIGNIFICANCE):
+            if not _beyond_noise(avg, float(np.sum(w * dev2)), d * (n - k), significance):
                 return k
     return None
 
