@@ -50,6 +50,17 @@ def reseal(json_path: Path, doc: dict[str, Any]) -> None:
     json_path.write_text(json.dumps(doc))
 
 
+def load_as_written_before(json_path: Path, param: str, fitted: tuple[str, ...] = ()) -> Any:
+    """The estimator of a saved model file rewritten as a file from before the option
+    ``param`` (and its ``fitted`` values) existed."""
+    doc = json.loads(json_path.read_text())
+    del doc["params"][param]
+    for key in fitted:
+        del doc["fitted"][key]
+    reseal(json_path, doc)
+    return load_model(json_path).estimator
+
+
 def fitted(cls: type, reference: str) -> tuple[object, np.ndarray, np.ndarray]:
     if reference == "section":
         X, g = healthy_training()
@@ -215,10 +226,7 @@ def test_a_file_from_before_crack_arc_behaves_as_it_did(tmp_path, cls):
     est = cls(strobes_per_revolution=Z, eps=2e-3, noise_eps=3.0, section_fault_share=0.02)
     est.fit(X, None, g)
     json_path, _ = save_model(tmp_path / "m", est, input_spec={}, card=CARD)
-    doc = json.loads(json_path.read_text())
-    del doc["params"]["crack_arc"]
-    reseal(json_path, doc)
-    old = load_model(json_path).estimator
+    old = load_as_written_before(json_path, "crack_arc")
     assert old.crack_arc is False
     offsets = crack_offsets(0.02, 0.6)
     offsets[12] = 6e-3  # one fault tooth off the crack's arc
@@ -242,11 +250,11 @@ def test_a_file_from_before_the_relaxation_centre_behaves_as_it_did(tmp_path, cl
     assert now.relaxation_training_sections_ == 1
     assert now.relaxation_noise_limit_ == est.relaxation_noise_limit_ > 0.05
     assert np.array_equal(now.diagnose(sec).point_labels, est.diagnose(sec).point_labels)
-    doc = json.loads(json_path.read_text())
-    del doc["params"]["relaxation_centre"]
-    del doc["fitted"]["relaxation_noise_limit_"], doc["fitted"]["relaxation_training_sections_"]
-    reseal(json_path, doc)
-    old = load_model(json_path).estimator
+    old = load_as_written_before(
+        json_path,
+        "relaxation_centre",
+        fitted=("relaxation_noise_limit_", "relaxation_training_sections_"),
+    )
     assert old.relaxation_centre is False
     before = est.set_params(relaxation_centre=False).diagnose(sec).point_labels
     assert np.array_equal(old.diagnose(sec).point_labels, before)
@@ -266,10 +274,7 @@ def test_a_file_from_before_the_revolution_profile_behaves_as_it_did(tmp_path, c
     now = load_model(json_path).estimator
     assert now.revolution_profile is True
     assert now.diagnose(sec).section_labels[0] == "healthy"
-    doc = json.loads(json_path.read_text())
-    del doc["params"]["revolution_profile"]
-    reseal(json_path, doc)
-    old = load_model(json_path).estimator
+    old = load_as_written_before(json_path, "revolution_profile")
     assert old.revolution_profile is False
     before = est.set_params(revolution_profile=False).diagnose(sec)
     assert before.section_labels[0] == "faulty"
@@ -290,10 +295,7 @@ def test_subperiod_significance_is_kept_by_the_file_and_old_files_use_10_3(tmp_p
     now = load_model(json_path).estimator
     assert now.subperiod_significance == 0.05
     assert now.diagnose(sec).section_labels[0] == "faulty"
-    doc = json.loads(json_path.read_text())
-    del doc["params"]["subperiod_significance"]
-    reseal(json_path, doc)
-    old = load_model(json_path).estimator
+    old = load_as_written_before(json_path, "subperiod_significance")
     assert old.subperiod_significance == 1e-3
     before = est.set_params(subperiod_significance=1e-3).diagnose(sec)
     assert before.section_labels[0] == "healthy"

@@ -397,8 +397,7 @@ def symmetric_subperiod(
     int or None
         The sub-period, or None when no k is accepted.
     """
-    if not 0.0 < significance < 1.0:
-        raise ValueError(f"significance = {significance} must lie in (0, 1)")
+    _check_significance(significance)
     pts, counts = avg.points, avg.counts
     n, d = pts.shape
     if teeth is None or n < 4:
@@ -419,6 +418,11 @@ def symmetric_subperiod(
             if not _beyond_noise(avg, float(np.sum(w * dev2)), d * (n - k), significance):
                 return k
     return None
+
+
+def _check_significance(significance: float) -> None:
+    if not 0.0 < significance < 1.0:
+        raise ValueError(f"significance = {significance} must lie in (0, 1)")
 
 
 def _beyond_noise(avg: AveragedSection, weighted_ss: float, df: int, significance: float) -> bool:
@@ -502,8 +506,7 @@ def revolution_profile_locked(
     n, d = pts.shape
     if teeth < 2 or n % teeth:
         raise ValueError(f"teeth = {teeth} must be ≥ 2 and divide the number of phases ({n})")
-    if not 0.0 < significance < 1.0:
-        raise ValueError(f"significance = {significance} must lie in (0, 1)")
+    _check_significance(significance)
     revolutions = n // teeth
     means = pts.reshape(revolutions, teeth, d)  # phase p·z₁ + j → [p, j]
     counts = avg.counts.astype(np.float64).reshape(revolutions, teeth)
