@@ -55,6 +55,11 @@
     physical label, and per set both committed models' point and section macro F1 with
     ``revolution_profile`` off (the models before session 17, whose other fitted values are
     the same) and on.
+``python benchmarks/bench_diagnosis.py --torus-map [--fresh-dir DIR]``
+    What the strobe-map test for tori (session 19) does: the sections it calls faulty that
+    were healthy, per set and physical label, and per set both committed models' point and
+    section macro F1 with ``torus_map`` off (the models before session 19, whose fitted
+    values are the same) and on.
 ``python benchmarks/bench_diagnosis.py --calibration [--fresh-dir DIR]``
     What the confidences mean: per held-out set (the committed ones, and the fresh draws
     found in DIR) and model, the right labels over all labels in bins of the point and
@@ -740,7 +745,10 @@ def _off_on(option: str, models: dict[str, Any], paths: list[Path]) -> None:
         print(f"| {path.name} | " + " | ".join(cells) + " |", flush=True)
 
 
-def revolution_profile(directory: str | None) -> None:
+def _moved_sections(option: str, before: str, after: str, directory: str | None) -> None:
+    """Per set, the sections the HDBSCAN model calls ``before`` with the boolean ``option``
+    off and ``after`` with it on, by physical label (q ≥ 1 mm and shallower cracks apart),
+    and the other changes of the section call; then :func:`_off_on`."""
     import copy
     from collections import Counter
 
@@ -748,26 +756,31 @@ def revolution_profile(directory: str | None) -> None:
 
     models = _reference_models()
     est = models["hdbscan"]
-    off = copy.deepcopy(est).set_params(revolution_profile=False)  # fitted values kept
+    off = copy.deepcopy(est).set_params(**{option: False})  # fitted values kept
     paths = _study_paths(directory)
-    print("sections called faulty with the option off and healthy with it on (HDBSCAN), by")
+    print(f"sections called {before} with {option} off and {after} with it on (HDBSCAN), by")
     print("physical label; other changes of the section call\n")
-    print("| set | healthy | faulty | chaotic | other changes |")
-    print("|---|---|---|---|---|")
+    print("| set | healthy | faulty, q ≥ 1 mm | faulty, q < 1 mm | chaotic | other changes |")
+    print("|---|---|---|---|---|---|")
     for path in paths:
         data = load_sections(path)
-        before = off.diagnose(data.X, data.groups)
-        after = est.diagnose(data.X, data.groups)
-        truth = data.runs.loc[np.asarray(after.section_ids), "run_label"].to_numpy()
-        moved = before.section_labels != after.section_labels
-        cleared = moved & (before.section_labels == "faulty") & (after.section_labels == "healthy")
-        count = Counter(str(t) for t in truth[cleared])
+        was = off.diagnose(data.X, data.groups)
+        now = est.diagnose(data.X, data.groups)
+        runs = data.runs.loc[np.asarray(now.section_ids)]
+        truth = runs["run_label"].to_numpy().astype(str)
+        deep = runs["crack_depth"].to_numpy(dtype=np.float64) >= 1e-3 - 1e-12
+        moved = was.section_labels != now.section_labels
+        named = moved & (was.section_labels == before) & (now.section_labels == after)
+        count = Counter(
+            f"{t} deep" if t == "faulty" and d else str(t)
+            for t, d in zip(truth[named], deep[named], strict=True)
+        )
         print(
-            f"| {path.name} | {count['healthy']} | {count['faulty']} | {count['chaotic']} | "
-            f"{int(np.sum(moved & ~cleared))} |",
+            f"| {path.name} | {count['healthy']} | {count['faulty deep']} | {count['faulty']} | "
+            f"{count['chaotic']} | {int(np.sum(moved & ~named))} |",
             flush=True,
         )
-    _off_on("revolution_profile", models, paths)
+    _off_on(option, models, paths)
 
 
 def chaos_ceiling() -> None:
@@ -1011,6 +1024,7 @@ def main() -> None:
     parser.add_argument("--calibration", action="store_true")
     parser.add_argument("--relaxation", action="store_true")
     parser.add_argument("--revolution-profile", action="store_true")
+    parser.add_argument("--torus-map", action="store_true")
     parser.add_argument("--noise-training", action="store_true")
     parser.add_argument("--fresh", type=int, default=0, metavar="K")
     parser.add_argument("--first-draw", type=int, default=1, metavar="J")
@@ -1040,7 +1054,8 @@ def main() -> None:
             parser.error(f"--first-draw must be ≥ 1, got {args.first_draw}")
         fresh(args.fresh, args.fresh_dir, args.first_draw)
     # after --fresh, so that they see the draws just made
-    if (args.calibration or args.relaxation or args.revolution_profile) and args.fresh_dir:
+    studies = (args.calibration, args.relaxation, args.revolution_profile, args.torus_map)
+    if any(studies) and args.fresh_dir:
         if not any(Path(args.fresh_dir).glob("fresh*_heldout_*")):
             parser.error(f"--fresh-dir {args.fresh_dir} holds no fresh*_heldout_* sets")
     if args.calibration:
@@ -1048,7 +1063,9 @@ def main() -> None:
     if args.relaxation:
         relaxation(args.fresh_dir)
     if args.revolution_profile:
-        revolution_profile(args.fresh_dir)
+        _moved_sections("revolution_profile", "faulty", "healthy", args.fresh_dir)
+    if args.torus_map:
+        _moved_sections("torus_map", "healthy", "faulty", args.fresh_dir)
     if args.timing:
         timing()
 

@@ -458,6 +458,84 @@ def test_quasi_periodic_torus_is_regular(cls):
     assert d.descriptors[0].divergence < 0.1
 
 
+def kicked_torus(
+    kick_a: float, noise_a: float, rng: np.random.Generator, rho: float = (math.sqrt(5) - 1) / 2
+) -> np.ndarray:
+    """Offsets [A] of a torus section: the strobe map turns the state by 2πρ and halves its
+    distance from a circle of 0.05 A; with ``kick_a`` [A] the map from tooth 0 of every
+    revolution adds that much along DIRECTION as well (a crack), after which the orbit relaxes
+    back to the circle.  Seen through ``noise_a`` [A] of noise per point."""
+    n = REVS * Z
+    state = np.array([0.05, 0.0])
+    out = np.empty((n, 2))
+    for i in range(-10 * Z, n):
+        if i >= 0:
+            out[i] = state
+        radius = 0.05 + 0.5 * (math.hypot(*state) - 0.05)
+        angle = math.atan2(state[1], state[0]) + 2 * math.pi * rho
+        state = radius * np.array([math.cos(angle), math.sin(angle)])
+        if i % Z == 0:
+            state = state + kick_a * DIRECTION
+    return out + noise_a * rng.normal(size=(n, 2))
+
+
+def test_strobe_map_statistic_tells_a_kicked_torus_from_a_healthy_one():
+    """100 tori at random rotation numbers ρ, 1e-3 A of noise, ρ z₁ at least 0.1 from a whole
+    number: with the same map at every tooth the statistic stays below 2.5 (measured: median
+    1.05, largest 1.98), so none reaches the threshold 4; with a 5e-3 A kick at one tooth every
+    one exceeds it (measured: 5.0–10.8, median 8.3).  Nearer a 1 : z₁ resonance the phases sit on
+    separate arcs and a healthy torus reaches 3.49 (ρ z₁ = 4.995), the tail measured on the
+    simulated tori (``TORUS_MAP_THRESHOLD``)."""
+    rng = np.random.default_rng(0)
+    healthy, kicked = [], []
+    while len(healthy) < 100:
+        rho = float(rng.uniform(0.05, 0.45))
+        if not 0.1 <= (rho * Z) % 1.0 <= 0.9:
+            continue
+        healthy.append(R.torus_map_statistic(kicked_torus(0.0, 1e-3, rng, rho), Z))
+        kicked.append(R.torus_map_statistic(kicked_torus(5e-3, 1e-3, rng, rho), Z))
+    assert max(healthy) < 2.5 < R.TORUS_MAP_THRESHOLD
+    assert 0.7 < float(np.median(healthy)) < 1.4
+    assert min(kicked) > R.TORUS_MAP_THRESHOLD
+    assert float(np.median(kicked)) > 2 * R.TORUS_MAP_THRESHOLD
+
+
+def test_strobe_map_statistic_refuses_bad_input_and_short_sections():
+    u = kicked_torus(5e-3, 1e-3, np.random.default_rng(1))
+    with pytest.raises(ValueError, match="strobes_per_revolution = 1 must be ≥ 2"):
+        R.torus_map_statistic(u, 1)
+    with pytest.raises(ValueError, match="neighbours = 1 must be ≥ 2"):
+        R.torus_map_statistic(u, Z, neighbours=1)
+    with pytest.raises(ValueError, match="bias_neighbours = 0 must be ≥ 1"):
+        R.torus_map_statistic(u, Z, bias_neighbours=0)
+    with pytest.raises(ValueError, match=r"u must have shape \(n, d\), got \(420,\)"):
+        R.torus_map_statistic(u[:, 0], Z)
+    assert math.isnan(R.torus_map_statistic(u[: 3 * Z], Z))  # 62 steps < 3 z₁
+    assert math.isfinite(R.torus_map_statistic(u[: 3 * Z + 1], Z))  # 63 steps
+
+
+@pytest.mark.parametrize("cls", ESTIMATORS)
+def test_a_torus_whose_map_changes_at_one_tooth_is_faulty(cls):
+    """A kicked torus (5e-3 A at one tooth, 1e-3 A of noise) stays on its arcs point by point,
+    so the arcs alone call it healthy; with ``torus_map`` the section is faulty, its points
+    unchanged.  The same torus without the kick stays healthy."""
+    X, g = healthy_training()
+    est = cls(strobes_per_revolution=Z).fit(X, None, g)
+    assert est.torus_map is True
+    scale = np.array([AMPLITUDE, OMEGA * AMPLITUDE])
+    kicked = CENTRE + kicked_torus(5e-3, 1e-3, np.random.default_rng(4)) * scale
+    plain = CENTRE + kicked_torus(0.0, 1e-3, np.random.default_rng(4)) * scale
+    Xt, gt = stack([kicked, plain])
+    on = est.diagnose(Xt, gt)
+    off = clone(est).set_params(torus_map=False).fit(X, None, g).diagnose(Xt, gt)
+    assert off.section_labels.tolist() == ["healthy", "healthy"]
+    assert on.section_labels.tolist() == ["faulty", "healthy"]
+    assert on.section_confidence[0] > 0.9
+    assert np.array_equal(on.point_labels, off.point_labels)
+    assert on.fault_share[0] == off.fault_share[0] < est.section_fault_share_
+    assert not np.any(on.point_labels == "chaotic")
+
+
 def period3_section(kick_a: float, rng: np.random.Generator) -> np.ndarray:
     """Offsets [A] of a healthy period-3 orbit at three random levels, with ``kick_a`` [A] on
     tooth 0 of every revolution (a small crack), seen through 5e-3 A of noise per point."""

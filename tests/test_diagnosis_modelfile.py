@@ -21,6 +21,7 @@ from test_diagnosis_estimators import (
     crack_offsets,
     healthy_training,
     henon,
+    kicked_torus,
     labelled_training,
     period3_section,
     reference_data,
@@ -261,24 +262,46 @@ def test_a_file_from_before_the_relaxation_centre_behaves_as_it_did(tmp_path, cl
     assert not np.array_equal(before, now.diagnose(sec).point_labels)
 
 
+def long_period_orbit() -> np.ndarray:
+    """A healthy orbit that repeats after 4 revolutions, seen through 1e-3 A of noise."""
+    return circle_section(circle_offsets(), 1e-3, seed=2)
+
+
+def kicked_torus_section() -> np.ndarray:
+    """A torus whose strobe map changes at one tooth (a 5e-3 A kick, 1e-3 A of noise)."""
+    scale = np.array([AMPLITUDE, OMEGA * AMPLITUDE])
+    return CENTRE + kicked_torus(5e-3, 1e-3, np.random.default_rng(4)) * scale
+
+
 @pytest.mark.parametrize("cls", [DBSCANDiagnoser, HDBSCANDiagnoser])
-def test_a_file_from_before_the_revolution_profile_behaves_as_it_did(tmp_path, cls):
-    """A file without the ``revolution_profile`` option loads with it off: a healthy orbit
-    that repeats after 4 revolutions is faulty there, as it was when written; a current
-    file calls it healthy."""
+@pytest.mark.parametrize(
+    ("option", "make_section", "now_label", "before_label"),
+    [
+        ("revolution_profile", long_period_orbit, "healthy", "faulty"),
+        ("torus_map", kicked_torus_section, "faulty", "healthy"),
+    ],
+)
+def test_a_file_from_before_an_option_behaves_as_it_did(
+    tmp_path, cls, option, make_section, now_label, before_label
+):
+    """A file without the option loads with it off and labels a section as it did when
+    written; a current file labels it as the option does: a healthy orbit that repeats after 4
+    revolutions (``revolution_profile``: healthy, faulty before) and a torus whose strobe map
+    changes at one tooth (``torus_map``: faulty, healthy before)."""
     X, g = healthy_training()
     est = cls(strobes_per_revolution=Z, eps=2e-3, noise_eps=3.0, section_fault_share=0.02)
     est.fit(X, None, g)
-    sec = circle_section(circle_offsets(), 1e-3, seed=2)
+    sec = make_section()
     json_path, _ = save_model(tmp_path / "now", est, input_spec={}, card=CARD)
     now = load_model(json_path).estimator
-    assert now.revolution_profile is True
-    assert now.diagnose(sec).section_labels[0] == "healthy"
-    old = load_as_written_before(json_path, "revolution_profile")
-    assert old.revolution_profile is False
-    before = est.set_params(revolution_profile=False).diagnose(sec)
-    assert before.section_labels[0] == "faulty"
+    assert getattr(now, option) is True
+    assert now.diagnose(sec).section_labels[0] == now_label
+    old = load_as_written_before(json_path, option)
+    assert getattr(old, option) is False
+    before = est.set_params(**{option: False}).diagnose(sec)
+    assert before.section_labels[0] == before_label
     assert np.array_equal(old.diagnose(sec).point_labels, before.point_labels)
+    assert old.diagnose(sec).section_labels[0] == before_label
 
 
 @pytest.mark.parametrize("cls", [DBSCANDiagnoser, HDBSCANDiagnoser])

@@ -69,7 +69,7 @@ diagnoser passes ``min_samples − 1`` to it; the two then have identical core d
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -152,7 +152,9 @@ class Diagnosis:
     section_ids : ndarray, shape (n_sections,)
         Section ids in input order.
     section_labels : ndarray of str, shape (n_sections,)
-        ``healthy`` / ``faulty`` / ``chaotic``.
+        ``healthy`` / ``faulty`` / ``chaotic``.  A section is faulty when its fault-point
+        share reaches the fitted threshold, or (``torus_map``) when it is a torus whose
+        strobe map differs by tooth, whatever its share.
     section_confidence : ndarray, shape (n_sections,)
         In [0, 1]; a score as ``point_confidence`` (sections at ≥ 0.99: right 94–98 % of
         the time on clean held-out sets, 75–82 % at 25–35 dB).
@@ -224,6 +226,9 @@ class _PhaseResult:
     cluster: NDArray[np.int64]
     distance: FloatArray | None = None  # to the attractor [scaled units], when measured
     relaxed: bool = False  # measured from the relaxation centre (_relaxation_result)
+    # a torus whose strobe map differs by tooth (_torus_map_confidence): the section is faulty
+    # with this confidence whatever its fault-point share
+    torus_crack: float | None = None
 
 
 def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
@@ -478,7 +483,13 @@ class _BaseDiagnoser(BaseEstimator):
     # parameters shared by both estimators; subclasses list theirs in __init__
     def _common_checks(self) -> None:
         _check_count("min_samples", self.min_samples, 2, 10000)
-        for name in ("use_labels", "crack_arc", "relaxation_centre", "revolution_profile"):
+        for name in (
+            "use_labels",
+            "crack_arc",
+            "relaxation_centre",
+            "revolution_profile",
+            "torus_map",
+        ):
             value = getattr(self, name)
             if not isinstance(value, bool | np.bool_):
                 raise ValueError(f"{name} = {value!r} must be True or False")
@@ -666,6 +677,10 @@ class _BaseDiagnoser(BaseEstimator):
         else:  # a curve sampled with gaps: points within the sampling gap are on it
             radius = max(eps, TORUS_GAP_FACTOR * _sampling_gap(pts))
         res = self._cluster_phases(pts, radius, finite)
+        if not finite and self.torus_map:
+            crack = self._torus_map_confidence(pts)
+            if crack is not None:
+                return replace(res, torus_crack=crack)
         one_revolution = locked and n == self.strobes_per_revolution
         if one_revolution and self.relaxation_centre:
             res = self._relaxation_result(prep, radius) or res
@@ -677,6 +692,25 @@ class _BaseDiagnoser(BaseEstimator):
                 confidence = np.where(cleared, 0.5, res.confidence)
                 return _PhaseResult(keep, confidence, cluster, res.distance, res.relaxed)
         return res
+
+    def _torus_map_confidence(self, points: FloatArray) -> float | None:
+        """The confidence that a torus is cracked, or None when its strobe map is the same at
+        every tooth.
+
+        ``points`` are the torus section's points in strobe order.  The strobe-map statistic
+        (:func:`~gearfault.diagnosis.rules.torus_map_statistic`) above
+        ``TORUS_MAP_THRESHOLD`` is a crack, with a confidence logistic in log(statistic /
+        threshold), like a point's in log(distance / radius).  The points keep the labels of
+        the torus's arcs: the statistic tells that the map changes at a tooth, not which points
+        lie off the healthy torus, which the section does not show."""
+        z = self.strobes_per_revolution
+        if z is None or z < 2:
+            return None
+        stat = R.torus_map_statistic(points, int(z))
+        if not stat > R.TORUS_MAP_THRESHOLD:  # also nan: too short to tell
+            return None
+        ratio = min(stat / R.TORUS_MAP_THRESHOLD, 1e6)
+        return float(_sigmoid(np.asarray(float(self.sharpness) * math.log(ratio))))
 
     def _no_revolution_profile(self, prep: _Prepared, eps: float) -> bool:
         """True for a section averaged over P ≥ 2 revolutions whose one-revolution profile
@@ -1021,7 +1055,9 @@ class _BaseDiagnoser(BaseEstimator):
             share = float(np.mean(faults))
             s_share[k] = share
             q = float(_sigmoid(np.array(s * (math.log(share + 1e-12) - math.log(thr)))))
-            if share >= thr:
+            if res.torus_crack is not None and share < thr:
+                s_lab[k], s_conf[k] = "faulty", (1.0 - pc) * max(res.torus_crack, 0.5)
+            elif share >= thr:
                 s_lab[k], s_conf[k] = "faulty", (1.0 - pc) * max(q, 0.5)
             else:
                 s_lab[k], s_conf[k] = "healthy", (1.0 - pc) * max(1.0 - q, 0.5)
@@ -1319,6 +1355,16 @@ class DBSCANDiagnoser(_BaseDiagnoser):
         recipe, 0.05 instead of the default 10⁻³ (the tooth-lock test's level, which model
         files written before this option used) finds 51.4 % instead of 49.3 % of the
         q ≥ 1 mm cracks at 25–35 dB and raises the false alarms there from 1.6 % to 2.05 %.
+    torus_map : bool
+        Section mode: a quasi-periodic torus (a section whose phase means are no states) is
+        faulty, whatever its fault-point share, when its strobe-to-strobe map differs by tooth
+        (:func:`gearfault.diagnosis.rules.torus_map_statistic` above
+        ``rules.TORUS_MAP_THRESHOLD``): a crack changes the map once per revolution, and a
+        torus shows no tooth lock.  Its points keep the labels of the torus's arcs (the test
+        does not say which points lie off the healthy torus).  Measured on 50 newly drawn
+        sets of the training recipe, it finds 23 of the 79 cracked q ≥ 1 mm tori the HDBSCAN
+        model otherwise calls healthy and calls 2 of 265 healthy tori faulty.  False:
+        tori are judged by their arcs only, as model files written before this option.
     """
 
     def __init__(
@@ -1348,6 +1394,7 @@ class DBSCANDiagnoser(_BaseDiagnoser):
         relaxation_centre: bool = True,
         revolution_profile: bool = True,
         subperiod_significance: float = R.SUBPERIOD_SIGNIFICANCE,
+        torus_map: bool = True,
     ) -> None:
         self.min_samples = min_samples
         self.eps = eps
@@ -1373,6 +1420,7 @@ class DBSCANDiagnoser(_BaseDiagnoser):
         self.relaxation_centre = relaxation_centre
         self.revolution_profile = revolution_profile
         self.subperiod_significance = subperiod_significance
+        self.torus_map = torus_map
 
     def _specific_checks(self) -> None:
         return None
@@ -1604,6 +1652,7 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
         relaxation_centre: bool = True,
         revolution_profile: bool = True,
         subperiod_significance: float = R.SUBPERIOD_SIGNIFICANCE,
+        torus_map: bool = True,
     ) -> None:
         self.min_samples = min_samples
         self.min_cluster_size = min_cluster_size
@@ -1631,6 +1680,7 @@ class HDBSCANDiagnoser(_BaseDiagnoser):
         self.relaxation_centre = relaxation_centre
         self.revolution_profile = revolution_profile
         self.subperiod_significance = subperiod_significance
+        self.torus_map = torus_map
 
     def _specific_checks(self) -> None:
         _check_count("min_cluster_size", self.min_cluster_size, 2, 100000)

@@ -64,6 +64,7 @@ _LEGACY_PARAMS: dict[str, Any] = {
     "relaxation_centre": False,
     "revolution_profile": False,
     "subperiod_significance": 1e-3,
+    "torus_map": False,
 }
 """Estimator options added after format version 1 was fixed, with the value that reproduces
 what a file written without them did."""

@@ -92,6 +92,9 @@ __all__ = [
     "LOCK_SIGNIFICANCE",
     "NOISE_RESIDUAL_SIGMAS",
     "SUBPERIOD_SIGNIFICANCE",
+    "TORUS_MAP_BIAS_NEIGHBOURS",
+    "TORUS_MAP_NEIGHBOURS",
+    "TORUS_MAP_THRESHOLD",
     "AveragedSection",
     "ChaosRule",
     "SectionDescriptors",
@@ -106,6 +109,7 @@ __all__ = [
     "section_descriptors",
     "strobe_period",
     "symmetric_subperiod",
+    "torus_map_statistic",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -131,6 +135,19 @@ test vetoes a crack, so the error to keep rare is a crack's profile found flat: 
 cleared only when its profile is not even weakly significant.  On the reference set's noisy
 copies (40 and 30 dB, two noise seeds each) the labelled faulty sections it applies to reach
 p = 0.013 (run 161, 2 mm, 30 dB), which rules out the tooth-lock test's 10⁻³ and 10⁻²."""
+TORUS_MAP_NEIGHBOURS = 10
+"""Neighbours of each point's local fit in the strobe-map test (:func:`torus_map_statistic`)."""
+TORUS_MAP_BIAS_NEIGHBOURS = 6
+"""Neighbours of other phases whose mean residual is each residual's bias in the strobe-map
+test (with 10 the healthy tori's tail was longer: 5 of the 265 above the threshold)."""
+TORUS_MAP_THRESHOLD = 4.0
+"""The strobe-map statistic above which a quasi-periodic torus is cracked.  The statistic has no
+known null (neighbouring residuals share a point, and the local fit's error is not white), so
+the threshold is measured, on newly drawn sets of the training recipe only (50 × 256 runs,
+seeds 830 000 001–830 000 050; "Session 19" of docs/notes/diagnosis.md): of the 265 healthy
+tori the diagnosers judge as tori and the HDBSCAN model calls healthy, 2 lie above it (both
+near a 1 : z₁ resonance, the largest at 30), 6 above 3.5 and 8 above 3; of the 79 such
+cracked tori (q ≥ 1 mm, labelled faulty) 23 lie above it."""
 EXACT_RECURRENCE = 0.02
 """Recurrence error at or below which a section repeats exactly (RK4 strobes of a periodic
 motion: ~1e-13; the pair's quasi-periodic tori: 0.06–0.3; noise-dominated sections: ≈ 1)."""
@@ -643,6 +660,90 @@ def strobe_period(u: FloatArray, strobes_per_revolution: int, max_revolution_lag
         return 0
     hits = np.flatnonzero(recurrence_errors(u, lags) <= EXACT_RECURRENCE)
     return int(lags[int(hits[0])]) if hits.size else 0
+
+
+def torus_map_statistic(
+    u: FloatArray,
+    strobes_per_revolution: int,
+    neighbours: int = TORUS_MAP_NEIGHBOURS,
+    bias_neighbours: int = TORUS_MAP_BIAS_NEIGHBOURS,
+) -> float:
+    """Whether the strobe-to-strobe map of a section differs by tooth: the strobe-map test.
+
+    A healthy gear maps its state from one mesh strobe to the next by the same map at every
+    tooth; a crack changes the map while the cracked tooth meshes, once per revolution.  On a
+    quasi-periodic torus, whose phase means are no states (so the tooth-lock test does not
+    apply), this is what a crack leaves.  Each point's successor is predicted by a local linear
+    fit over its ``neighbours`` nearest points (any phase; the fit is along their principal
+    direction, the torus being a curve in the section); each one-step residual is then reduced
+    by the mean residual of its ``bias_neighbours`` nearest points of other phases (among its
+    4 × ``bias_neighbours`` + 1 nearest points), which removes the fit's own position-dependent
+    error; the statistic is the one-way analysis-of-variance F of these residuals by phase
+    (strobe index mod z₁).
+
+    Parameters
+    ----------
+    u : ndarray, shape (n, d)
+        Normalised section points in strobe order [normalised units].
+    strobes_per_revolution : int
+        z₁ (≥ 2).
+    neighbours : int
+        Points per local fit (≥ 2).
+    bias_neighbours : int
+        Points per bias estimate (≥ 1).
+
+    Returns
+    -------
+    float
+        F [dimensionless]: about 1 or below when the map is the same at every tooth (its null
+        distribution is not Fisher's; see :data:`TORUS_MAP_THRESHOLD`); ``nan`` when the section
+        has fewer steps (a point and its successor) than 3 z₁, ``neighbours`` + 2 or
+        4 × ``bias_neighbours`` + 2; ``inf`` when the residuals vanish within every phase (to
+        round-off) but not between phases.
+    """
+    from scipy.spatial import cKDTree
+
+    z, k, kb = int(strobes_per_revolution), int(neighbours), int(bias_neighbours)
+    if z < 2:
+        raise ValueError(f"strobes_per_revolution = {strobes_per_revolution!r} must be ≥ 2")
+    if k < 2:
+        raise ValueError(f"neighbours = {neighbours!r} must be ≥ 2")
+    if kb < 1:
+        raise ValueError(f"bias_neighbours = {bias_neighbours!r} must be ≥ 1")
+    points = np.asarray(u, dtype=np.float64)
+    if points.ndim != 2:
+        raise ValueError(f"u must have shape (n, d), got {points.shape}")
+    x, y = points[:-1], points[1:]
+    m = x.shape[0]
+    if m < max(3 * z, k + 2, 4 * kb + 2):
+        return float("nan")
+    tree = cKDTree(x)
+    _, idx = tree.query(x, k=k + 1)
+    # the k nearest other points: the point itself (or, among duplicates, the farthest) dropped
+    own = idx == np.arange(m)[:, None]
+    order = np.argsort(own, axis=1, kind="stable")
+    nb = np.take_along_axis(idx, order, axis=1)[:, :k]
+    offsets = x[nb] - x[:, None, :]
+    centred = offsets - offsets.mean(axis=1, keepdims=True)
+    _, vectors = np.linalg.eigh(np.einsum("mki,mkj->mij", centred, centred))
+    s = np.einsum("mki,mi->mk", offsets, vectors[:, :, -1])
+    targets = y[nb]
+    s_mean = s.mean(axis=1, keepdims=True)
+    y_mean = targets.mean(axis=1)
+    ds = s - s_mean
+    var = np.sum(ds**2, axis=1)
+    cov = np.einsum("mk,mki->mi", ds, targets - y_mean[:, None, :])
+    slope = np.divide(cov, var[:, None], out=np.zeros_like(cov), where=var[:, None] > 0)
+    resid = y - (y_mean - slope * s_mean)
+    phase = np.arange(m) % z
+    _, wide = tree.query(x, k=4 * kb + 1)
+    other = (wide != np.arange(m)[:, None]) & (phase[wide] != phase[:, None])
+    take = other & (np.cumsum(other, axis=1) <= kb)
+    count = take.sum(axis=1)
+    bias = np.einsum("mq,mqi->mi", take.astype(np.float64), resid[wide])
+    bias = np.divide(bias, count[:, None], out=np.zeros_like(bias), where=count[:, None] > 0)
+    # the tooth-lock test's analysis of variance, applied to the residuals
+    return average_by_phase(resid - bias, z).lock_statistic
 
 
 def _horizon(n: int, strobes_per_revolution: int | None) -> int:
