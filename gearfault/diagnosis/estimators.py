@@ -226,9 +226,7 @@ class _PhaseResult:
     cluster: NDArray[np.int64]
     distance: FloatArray | None = None  # to the attractor [scaled units], when measured
     relaxed: bool = False  # measured from the relaxation centre (_relaxation_result)
-    # a torus whose strobe map differs by tooth (_torus_map_confidence): the section is faulty
-    # with this confidence whatever its fault-point share
-    torus_crack: float | None = None
+    torus: bool = False  # judged as a torus (its points, not phase means): torus_map applies
 
 
 def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
@@ -654,7 +652,9 @@ class _BaseDiagnoser(BaseEstimator):
         measured from the healthy state its relaxation points to
         (:meth:`_relaxation_result`) where that is resolved.  With ``revolution_profile`` a
         tooth-locked section averaged over P ≥ 2 revolutions is healthy when its
-        one-revolution profile is not tooth-locked (:meth:`_no_revolution_profile`).
+        one-revolution profile is not tooth-locked (:meth:`_no_revolution_profile`).  A torus
+        (points judged by their arcs) is marked ``torus``, for the strobe-map test of its
+        section label (``torus_map``, :meth:`_torus_map_confidence`).
         """
         pts = prep.avg.points
         n = pts.shape[0]
@@ -677,10 +677,8 @@ class _BaseDiagnoser(BaseEstimator):
         else:  # a curve sampled with gaps: points within the sampling gap are on it
             radius = max(eps, TORUS_GAP_FACTOR * _sampling_gap(pts))
         res = self._cluster_phases(pts, radius, finite)
-        if not finite and self.torus_map:
-            crack = self._torus_map_confidence(pts)
-            if crack is not None:
-                return replace(res, torus_crack=crack)
+        if not finite:
+            return replace(res, torus=True)
         one_revolution = locked and n == self.strobes_per_revolution
         if one_revolution and self.relaxation_centre:
             res = self._relaxation_result(prep, radius) or res
@@ -1055,8 +1053,14 @@ class _BaseDiagnoser(BaseEstimator):
             share = float(np.mean(faults))
             s_share[k] = share
             q = float(_sigmoid(np.array(s * (math.log(share + 1e-12) - math.log(thr)))))
-            if res.torus_crack is not None and share < thr:
-                s_lab[k], s_conf[k] = "faulty", (1.0 - pc) * max(res.torus_crack, 0.5)
+            # a torus whose strobe map differs by tooth is faulty whatever its share
+            crack = (
+                self._torus_map_confidence(prep.avg.points)
+                if res.torus and self.torus_map and share < thr
+                else None
+            )
+            if crack is not None:
+                s_lab[k], s_conf[k] = "faulty", (1.0 - pc) * max(crack, 0.5)
             elif share >= thr:
                 s_lab[k], s_conf[k] = "faulty", (1.0 - pc) * max(q, 0.5)
             else:
