@@ -142,3 +142,27 @@ def test_negative_exponent_value_reads_as_the_flags_value(tmp_path):
     out = tmp_path / "c.toml"
     assert main(["config", "--out", str(out), "--mean-error", "-2.5e-6"]) == 0
     assert load_config(out).operating.mean_error == -2.5e-6
+
+
+def test_sigterm_mid_write_leaves_nothing_behind(tmp_path, monkeypatch, capsys):
+    """SIGTERM arriving while a file is being written (here: as the temporary file is
+    flushed) ends the command like Ctrl-C does: one line, exit 143, the temporary file
+    removed and the destination never created."""
+    import os
+    import signal
+
+    from gearfault import fileio
+
+    finish = fileio._finish
+
+    def terminated_while_finishing(pending):
+        os.kill(os.getpid(), signal.SIGTERM)
+        finish(pending)
+
+    monkeypatch.setattr(fileio, "_finish", terminated_while_finishing)
+    before = signal.getsignal(signal.SIGTERM)
+    out = tmp_path / "scenario.toml"
+    assert main(["config", "--out", str(out)]) == 143
+    assert capsys.readouterr().err == "gearfault: terminated\n"
+    assert list(tmp_path.iterdir()) == []
+    assert signal.getsignal(signal.SIGTERM) is before  # main restores the handler

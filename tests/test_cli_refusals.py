@@ -468,3 +468,30 @@ def test_noise_free_twins_shared_by_two_sets_are_noted_not_refused(tmp_path, cap
     assert code == 0
     assert "1 of its 2 sections are identical to sections of --data" in out
     assert "its scores are partly in-sample" in out
+
+
+def test_two_outputs_naming_one_file_are_refused_before_any_work(tmp_path, capsys):
+    same = tmp_path / "same.out"
+    alias = tmp_path / "." / "same.out"
+    data = ROOT / "datasets" / "heldout_operating"
+    code = main(["diagnose", str(data), "--model", str(MODEL), "--csv", str(same), "--json",
+                 str(alias)])  # fmt: skip
+    line = _one_line_error(capsys, code)
+    assert line == (
+        f"gearfault: error: --csv and --json name the same file "
+        f"{str(tmp_path / '.' / 'same.out')!r}; give each its own"
+    )
+    assert not same.exists()
+
+
+def test_a_recording_given_twice_to_train_is_refused(tmp_path, capsys):
+    rec = _recording(tmp_path / "r.csv")
+    alias = tmp_path / "." / "r.csv"
+    code = main(["train", "--recordings", str(rec), str(alias), "--method", "dbscan", "--rpm",
+                 "1200", "--teeth", "20", "--out", str(tmp_path / "m")])  # fmt: skip
+    line = _one_line_error(capsys, code)
+    assert line == (
+        f"gearfault: error: --recordings: {str(tmp_path / '.' / 'r.csv')!r} is given twice "
+        f"(as {str(rec)!r} too); each recording may be given once"
+    )
+    assert not (tmp_path / "m.json").exists()

@@ -123,6 +123,23 @@ def test_edited_arrays_are_refused(tmp_path):
         load_model(tmp_path / "m")
 
 
+def test_a_renamed_model_is_refused_naming_the_array_file_it_needs(tmp_path):
+    est, _, _ = fitted(DBSCANDiagnoser, "section")
+    json_path, npz_path = save_model(tmp_path / "m", est, input_spec={}, card=CARD)
+    renamed = tmp_path / "renamed"
+    renamed.mkdir()
+    (renamed / "a.json").write_bytes(json_path.read_bytes())
+    (renamed / "a.npz").write_bytes(npz_path.read_bytes())
+    with pytest.raises(ModelFileError) as err:
+        load_model(renamed / "a")
+    assert str(err.value).endswith(
+        f"array file {renamed / 'm.npz'} is missing (the model document names its array file; "
+        "a renamed model needs both files renamed back, or saved again)"
+    )
+    (renamed / "a.npz").rename(renamed / "m.npz")  # renamed back: loads
+    assert load_model(renamed / "a").estimator.get_params() == est.get_params()
+
+
 def test_object_arrays_cannot_be_smuggled_in(tmp_path):
     """A rewritten npz with a pickled member and a matching (re-computed) hash still fails."""
     est, _, _ = fitted(DBSCANDiagnoser, "healthy")

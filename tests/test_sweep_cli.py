@@ -78,7 +78,17 @@ def test_sweep_command_takes_degrees_for_angles(tmp_path):
         ),
         (
             ["--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "0"],
-            "--num = 0 is out of range; allowed >= 1",
+            "--num = 0 is out of range; allowed [1, 100000]",
+        ),
+        (
+            ["--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "100000000"],
+            "--num = 100000000 is out of range; allowed [1, 100000]",
+        ),
+        (
+            # a tooth is a whole number: the grid must land on teeth
+            ["--param", "crack_tooth", "--from", "0", "--to", "3", "--num", "3"],
+            "--param crack_tooth: the values 0, 1.5, 3 are not all whole tooth numbers; choose "
+            "--from, --to and --num so that they are (e.g. --from 0 --to 3 --num 4)",
         ),
         (
             ["--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "2", "--workers", "0"],

@@ -15,10 +15,12 @@ import importlib
 import os
 import pkgutil
 import re
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 from types import ModuleType
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from gearfault.parallel import WorkerLostError
 
@@ -85,8 +87,28 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like Ctrl-C, so that every temporary file of an
+    atomic write is removed on the way out (exit code 143 = 128 + SIGTERM)."""
+
+
+def _raise_terminated(signum: int, frame: Any) -> None:
+    raise Terminated
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``gearfault`` console script; returns the exit code."""
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        return _main(argv)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
@@ -109,6 +131,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         msg = " ".join(str(exc).split()) or type(exc).__name__
         print(f"gearfault: error: {msg}", file=sys.stderr)
         return 2
+    except Terminated:
+        print("gearfault: terminated", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print("gearfault: interrupted", file=sys.stderr)
         return 130

@@ -139,9 +139,18 @@ def check_outputs(args: argparse.Namespace, **suffixes: tuple[str, ...] | None) 
     Keyword names are the options' ``args`` attributes (``plot=FIGURE_SUFFIXES`` checks
     ``--plot``); the value is the allowed suffixes, or ``None`` for any.
     """
+    seen: dict[Path, str] = {}
     for name, allowed in suffixes.items():
         value = getattr(args, name, None)
         checked_output_file(None if value is None else str(value), f"--{name}", allowed)
+        if value is None:
+            continue
+        key = Path(value).resolve()
+        if key in seen:  # the second writer would silently replace the first one's file
+            raise ValueError(
+                f"--{seen[key]} and --{name} name the same file {str(value)!r}; give each its own"
+            )
+        seen[key] = name
 
 
 def refuse_overwriting_inputs(

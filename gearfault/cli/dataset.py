@@ -115,4 +115,12 @@ def run(args: argparse.Namespace) -> int:
         f"{len(report.reused_chunks)} finished chunks kept; {report.failed_runs} failed runs; "
         f"{report.n_runs} runs in all"
     )
+    if report.n_runs and report.failed_runs == report.n_runs:
+        print(
+            f"gearfault: error: every one of the {report.n_runs} runs failed, so the dataset "
+            f"holds no section; the reasons are in its runs table's failure column (gearfault "
+            f"dataset info {report.path})",
+            file=sys.stderr,
+        )
+        return 2
     return 0

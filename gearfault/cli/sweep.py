@@ -125,6 +125,17 @@ def integration_changes(args: argparse.Namespace) -> dict[str, Any]:
     return changes
 
 
+MAX_VALUES = 100_000
+"""Most values a sweep or waterfall runs over (``--num``): a run takes 0.05–0.5 s, so this is
+hours on two cores already; more is a typo, and its arrays would fill the memory first."""
+
+
+def check_num(num: int) -> None:
+    """Refuse a ``--num`` outside [1, :data:`MAX_VALUES`], naming the flag."""
+    if not 1 <= num <= MAX_VALUES:
+        raise ValueError(f"--num = {num} is out of range; allowed [1, {MAX_VALUES}]")
+
+
 def check_workers(args: argparse.Namespace) -> None:
     """Refuse settings that cannot work, with the flag's name."""
     if args.workers is not None and args.workers < 1:
@@ -152,7 +163,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         required=True,
         metavar="NAME",
         help="parameter swept: speed, backlash, error_amplitude, mesh_damping_ratio, "
-        "input_torque, bearing_damping_ratio, mean_error, error_phase, crack_depth, crack_angle",
+        "input_torque, bearing_damping_ratio, mean_error, error_phase, crack_depth, crack_angle, "
+        "crack_tooth (whole tooth numbers)",
     )
     add_range_arguments(
         parser,
@@ -215,8 +227,7 @@ def run(args: argparse.Namespace) -> int:
         name = canonical_parameter(args.param)
     except ValueError as exc:
         raise ValueError(f"--param: {exc}") from exc
-    if args.num < 1:
-        raise ValueError(f"--num = {args.num} is out of range; allowed >= 1")
+    check_num(args.num)
     check_workers(args)
     scenario = scenario_from_args(args)
     changes = integration_changes(args)
@@ -231,6 +242,12 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise ValueError(f"--param {name}: {exc}") from exc
     values = np.linspace(first, last, args.num)
+    if name == "crack_tooth" and not np.all(values == np.round(values)):
+        listed = ", ".join(f"{v:g}" for v in values[:6]) + (", …" if values.size > 6 else "")
+        raise ValueError(
+            f"--param crack_tooth: the values {listed} are not all whole tooth numbers; choose "
+            "--from, --to and --num so that they are (e.g. --from 0 --to 3 --num 4)"
+        )
     note = swept_flag_note(args, name)
     if args.crack_depth is not None and name != "crack_depth":
         raise ValueError(

@@ -146,6 +146,15 @@ def run(args: argparse.Namespace) -> int:
                     f"{flag} applies to --data (Poincaré sections); a recordings model is "
                     "trained on healthy windows; judge recordings with `gearfault diagnose`"
                 )
+        seen: dict[Path, str] = {}
+        for given_path in args.recordings:
+            key = Path(given_path).resolve()
+            if key in seen:  # its windows would count twice in the healthy reference
+                raise ValueError(
+                    f"--recordings: {str(given_path)!r} is given twice (as {seen[key]!r} too); "
+                    "each recording may be given once"
+                )
+            seen[key] = str(given_path)
     if args.data is not None and args.section == "revolution":
         raise ValueError(
             "--section revolution: a revolution section cannot show a crack (a steady cracked "

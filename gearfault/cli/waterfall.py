@@ -20,6 +20,7 @@ from gearfault.cli.sweep import (
     add_integration_arguments,
     add_range_arguments,
     all_failed,
+    check_num,
     check_workers,
     integration_changes,
     parse_depths,
@@ -82,8 +83,7 @@ def run(args: argparse.Namespace) -> int:
     from gearfault.fileio import atomic_paths
     from gearfault.simulator.sweep import waterfall
 
-    if args.num < 1:
-        raise ValueError(f"--num = {args.num} is out of range; allowed >= 1")
+    check_num(args.num)
     check_workers(args)
     note = swept_flag_note(args, "speed")
     if args.crack_depth is not None:

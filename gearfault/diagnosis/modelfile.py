@@ -362,7 +362,12 @@ def load_model(path: str | Path) -> ModelFile:
     try:
         data = npz_path.read_bytes()
     except OSError as exc:
-        raise _refuse(json_path, f"array file {npz_path.name} cannot be read") from exc
+        reason = "missing" if not npz_path.exists() else f"unreadable ({exc.strerror or exc})"
+        raise _refuse(
+            json_path,
+            f"array file {npz_path} is {reason} (the model document names its array file; "
+            "a renamed model needs both files renamed back, or saved again)",
+        ) from exc
     if array_digest(data) != document["arrays_sha256"]:
         raise _refuse(
             json_path,
