@@ -386,6 +386,18 @@ LABEL_CHAOS_EVIDENCE = _a(
     "reached 0.83, so K > 0.5 is no reliable evidence at these record lengths ('either' and "
     "'both' remain recipe options).  A run with a detected period is never chaotic.",
 )
+LYAPUNOV_EXTENSION = _a(
+    "LYAPUNOV_EXTENSION",
+    16,
+    "",
+    "An exponent above the chaos threshold but within 3 standard errors of it is undecided, not "
+    "evidence of a torus: analyse_run then averages the tangent growth over 4, then 16 times the "
+    "record (the standard error falls as 1/sqrt(T)) and decides on the longer estimate.  On 30 "
+    "newly drawn sets of the reference recipe (7 680 runs) 59 of the 368 runs then called "
+    "quasi-periodic were undecided (0.5-3.0 standard errors); averaged 4 times longer, 43 of them "
+    "were chaotic by the same 3-sigma rule.  Decided runs are unchanged; the cost is a tangent run "
+    "of at most 16 records for the undecided ones only.",
+)
 LABEL_FAULT_FLOOR = _a(
     "LABEL_FAULT_FLOOR",
     1.0e-3,

@@ -9,7 +9,10 @@
   exponent agrees with a two-trajectory (Benettin) estimate built on the plain trajectory
   kernel.  (The dynamics notes' case b = 4.5e-5 m, ζ_m = 0.05 is *transient* chaos: chaotic
   after 50 revolutions, period-21 from 200 on — see docs/notes/sweep.md);
-* the strobes are bit-identical to ``simulate``; a blow-up raises ``SimulationDiverged``.
+* the strobes are bit-identical to ``simulate``; a blow-up raises ``SimulationDiverged``;
+* an exponent the record leaves undecided (above the chaos threshold, within 3 standard errors)
+  is averaged longer: the extended estimate is the one of a record as long, and a decided run
+  is not touched.
 """
 
 from __future__ import annotations
@@ -31,7 +34,9 @@ from gearfault.simulator.dynamics import (
     runaway_limit,
     simulate,
 )
+from gearfault.simulator.lyapunov import LyapunovEstimate
 from gearfault.simulator.mesh.stiffness import mesh_stiffness
+from gearfault.simulator.motion import exponent_undecided
 
 op = pinned_operating
 
@@ -301,3 +306,84 @@ def test_scalar_tangent_kernel_is_the_dynamics_tangent_map(cracked):
         )  # fmt: skip
         # same discrete map: equal to round-off (chaos amplifies it, hence 40 periods there)
         np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-12)
+
+
+def _estimate(exponent: float, error: float) -> LyapunovEstimate:
+    return LyapunovEstimate(exponent, error, (), "variational", 1.0, 10, "1/s")
+
+
+def test_an_exponent_is_undecided_between_the_threshold_and_three_standard_errors():
+    period = 1e-3  # s: the exponents below are per strobe × 1000
+    assert exponent_undecided(_estimate(20.0, 10.0), period)  # 0.02 per strobe, 2 σ
+    assert not exponent_undecided(_estimate(50.0, 10.0), period)  # 5 σ: chaotic
+    assert not exponent_undecided(_estimate(5.0, 0.5), period)  # under λ·T = 0.01
+    assert not exponent_undecided(_estimate(-200.0, 150.0), period)  # negative
+    assert not exponent_undecided(_estimate(-math.inf, math.nan), period)  # collapsed
+    assert exponent_undecided(_estimate(50.0, 10.0), period, n_sigma=6.0)
+    assert not exponent_undecided(_estimate(20.0, 10.0), period, lyapunov_threshold=0.03)
+
+
+#: A 1 mm crack at b = 42 µm, er = 14.4 µm, ζ_m = 0.052 near 9 330 r/min (a run of a
+#: training-recipe draw): over its 20-revolution record the exponent is 38 ± 22 /s here,
+#: 0.0117 per mesh period (above 0.01) and 1.7 standard errors (undecided).
+BORDERLINE = op(
+    speed=977.2345,
+    input_torque=63.24,
+    backlash=4.1995e-5,
+    error_amplitude=1.4425e-5,
+    mesh_damping_ratio=0.05228,
+)
+BORDERLINE_CRACK = Crack(depth=1e-3, angle=math.radians(20.0))
+RECORD = IntegrationOptions(transient_revolutions=50, record_revolutions=20)
+
+
+def test_an_undecided_exponent_is_averaged_longer_from_the_same_start():
+    table = mesh_stiffness(PAIR, BORDERLINE_CRACK)
+    kw = {"crack": BORDERLINE_CRACK, "seed": 3}
+    short = analyse_run(PAIR, BORDERLINE, table, RECORD, lyapunov_extension=1, **kw)
+    full = analyse_run(PAIR, BORDERLINE, table, RECORD, **kw)
+    assert short.lyapunov_estimate is not None and full.lyapunov_estimate is not None
+    # the strobes, the series and the period tests are the record's either way
+    np.testing.assert_array_equal(full.mesh_strobe_state, short.mesh_strobe_state)
+    assert full.mesh_residual == short.mesh_residual
+    period = 1.0 / short.mesh_frequency
+    if exponent_undecided(short.lyapunov_estimate, period):  # as seen here (1.7 σ)
+        ratio = full.lyapunov_estimate.averaging_time / short.lyapunov_estimate.averaging_time
+        records = round(ratio)
+        assert records in (4, 16)
+        assert full.lyapunov_std < short.lyapunov_std
+        assert any(f"averaged over {records} records" in e for e in full.evidence)
+        assert exponent_undecided(full.lyapunov_estimate, period) == (
+            full.state == "quasi-periodic" and records == 16
+        )
+        # the extension is the same tangent run as a record that long would give
+        long = analyse_run(
+            PAIR,
+            BORDERLINE,
+            table,
+            IntegrationOptions(transient_revolutions=50, record_revolutions=20 * records),
+            lyapunov_extension=1,
+            **kw,
+        )
+        assert full.lyapunov == pytest.approx(long.lyapunov, rel=1e-12)
+        assert full.lyapunov_std == pytest.approx(long.lyapunov_std, rel=1e-12)
+        assert full.state == long.state == "chaotic"
+    else:  # decided by the record: nothing is extended
+        assert full.lyapunov == short.lyapunov and full.evidence == short.evidence
+
+
+def test_a_decided_exponent_is_not_extended(healthy, chaotic_run, cracked):
+    regular = analyse_run(PAIR, REGULAR, healthy, OPTS)
+    for table, operating, crack, run in (
+        (healthy, REGULAR, None, regular),
+        (cracked, CHAOTIC, CRACK, chaotic_run),
+    ):
+        once = analyse_run(PAIR, operating, table, OPTS, lyapunov_extension=1, crack=crack)
+        assert run.lyapunov == once.lyapunov and run.evidence == once.evidence
+        assert not any("averaged over" in e for e in run.evidence)
+    assert regular.state == "periodic" and chaotic_run.state == "chaotic"
+    with pytest.raises(
+        ValueError,
+        match=re.escape("lyapunov_extension = 0 is out of range; allowed whole numbers >= 1"),
+    ):
+        analyse_run(PAIR, REGULAR, healthy, lyapunov_extension=0)

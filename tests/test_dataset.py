@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import json
 import math
+import platform
 import shutil
+from importlib.metadata import version
 from pathlib import Path
 
 import numpy as np
@@ -88,6 +90,9 @@ def test_layout_and_manifest(tiny: tuple[Path, D.Dataset]) -> None:
     assert m["schema_version"] == D.SCHEMA_VERSION and m["format"] == "gearfault.dataset"
     assert m["seed"] == 5 and m["recipe"]["name"] == "test-tiny"
     assert m["thresholds"]["fault_floor"] == 1e-3
+    # the platform the bytes came from (versions and CPU), as this process sees it
+    assert m["numerics"] == D.numerics_platform()
+    assert m["numerics"]["numba"] == version("numba") and m["numerics"]["cpu"]
     assert set(m["files"]) == set(names) - {"manifest.json"}
     assert list(ds.runs.columns) == list(D.RUN_COLUMNS)
     assert list(ds.points.columns) == list(D.POINT_COLUMNS)
@@ -397,8 +402,22 @@ def test_a_set_begun_under_the_old_plan_scheme_is_not_resumed(tmp_path: Path) ->
     with pytest.raises(ValueError, match="same recipe drawn under another plan scheme"):
         D.generate_dataset(recipe, out, backend="sequential", progress=False)
     other = D.load_recipe(tiny_recipe_file(tmp_path, text.replace("seed = 5", "seed = 6")))
-    with pytest.raises(ValueError, match=r"another recipe \('test-tiny', sha256 "):
+    differs = r"another recipe \('test-tiny', sha256 .*differs in seed"
+    with pytest.raises(ValueError, match=differs):
         D.generate_dataset(other, out, backend="sequential", progress=False)
+    # a set written before a setting existed (its recorded recipe lacks the key): said so
+    doc = json.loads(manifest.read_text())
+    del doc["recipe"]["analysis"]["lyapunov_extension"]
+    doc["recipe_sha256"] = "0" * 64
+    manifest.write_text(json.dumps(doc))
+    with pytest.raises(ValueError) as err:
+        D.generate_dataset(recipe, out, backend="sequential", progress=False)
+    earlier = "the same recipe under the defaults of an earlier gearfault ('test-tiny', "
+    assert earlier + "sha256 " in str(err.value)
+    assert str(err.value).endswith(
+        f"this version's {recipe.sha256()[:12]}…: settings added since: "
+        "analysis.lyapunov_extension); choose a new directory"
+    )
 
 
 def test_other_recipe_or_foreign_directory_is_refused(
@@ -484,6 +503,24 @@ def test_failed_run_is_recorded_and_the_set_goes_on(tmp_path: Path) -> None:
     assert ds.manifest["failed_runs"] == bad["run_id"].tolist()
 
 
+def test_cli_generate_fails_when_every_run_failed(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # 50 rad/s diverges (previous test): with only that speed no run survives
+    text = TINY.replace("backlash = [0.0, 3.0e-5]", "backlash = 0.0\nspeed = 50.0")
+    out = tmp_path / "all-failed"
+    argv = ["dataset", "generate", "--recipe", str(tiny_recipe_file(tmp_path, text)), "--out",
+            str(out), "--backend", "sequential", "--quiet"]  # fmt: skip
+    assert main(argv) == 2
+    captured = capsys.readouterr()
+    assert "3 failed runs; 3 runs in all" in captured.out
+    assert captured.err == (
+        "gearfault: error: every one of the 3 runs failed, so the dataset holds no section; the "
+        f"reasons are in its runs table's failure column (gearfault dataset info {out})\n"
+    )
+    assert (D.load_dataset(out).runs["status"] == "failed").all()
+
+
 # ---------------------------------------------------------------------------------------------
 # command line
 # ---------------------------------------------------------------------------------------------
@@ -500,6 +537,7 @@ def test_cli_generate_info_and_plan(
     text = capsys.readouterr().out
     assert "run labels:   healthy 1  faulty 2  chaotic 3" in text
     assert "checksums: all files match" in text and "failures: 0" in text
+    assert f"computed with: python {platform.python_version()}" in text
     assert "backlash" in text and "crack_depth" in text
     assert main(["dataset", "plan", "--recipe", str(base / "tiny.toml")]) == 0
     assert "6 runs (2 healthy twins, 4 cracked) in 2 chunks" in capsys.readouterr().out

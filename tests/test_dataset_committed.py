@@ -2,9 +2,12 @@
 
 One test regenerates the last chunk of each committed set with the current code (≈ 10 s for
 the four, so it runs by default: the diagnosis tests and the CI gate read these sets) and compares
-it byte for byte with the committed part: it fails when the simulator, the analysis or the
-labelling changed since the sets were generated (then regenerate them, see
-docs/notes/dataset.md).
+it with the committed part: it fails when the simulator, the analysis or the labelling changed
+since the sets were generated (then regenerate them, see docs/notes/dataset.md).  On the
+platform the manifest names (``numerics``: library versions and CPU) the comparison is byte for
+byte; elsewhere chaotic runs may take other bits and a borderline run another state, so it asks
+what a code change would break: the same runs and operating points, the sections of the runs
+periodic on both sides equal to 1e-6 of their extent, and most runs in the same state.
 """
 
 from __future__ import annotations
@@ -71,15 +74,42 @@ def test_heldout_sets_differ_from_the_reference_as_documented() -> None:
 
 
 @pytest.mark.parametrize("name", SETS)
-def test_regenerating_a_chunk_reproduces_the_committed_bytes(name: str, tmp_path: Path) -> None:
+def test_regenerating_a_chunk_reproduces_the_committed_set(name: str, tmp_path: Path) -> None:
     ds = _load(name)
     last = int(ds.manifest["n_chunks"]) - 1
     out = tmp_path / name
     D.generate_dataset(
         ROOT / f"{name}.toml", out, backend="sequential", progress=False, chunks=[last]
     )
-    for kind in D.PARTS:
-        rel = D.part_name(kind, last)
-        assert (out / rel).read_bytes() == (ROOT / name / rel).read_bytes(), rel
+    if ds.manifest.get("numerics") == D.numerics_platform():
+        for kind in D.PARTS:
+            rel = D.part_name(kind, last)
+            assert (out / rel).read_bytes() == (ROOT / name / rel).read_bytes(), rel
+    else:
+        _agrees_to_round_off(ds, out, last)
     spectra = ds.arrays["spectrum"]
     assert np.isfinite(spectra).all()
+
+
+def _agrees_to_round_off(ds: D.Dataset, out: Path, chunk: int) -> None:
+    """The regenerated chunk ``out`` against the committed one, on another platform."""
+    import pyarrow.parquet as pq
+
+    new_runs = pq.read_table(out / D.part_name("runs", chunk)).to_pandas()
+    new_points = pq.read_table(out / D.part_name("points", chunk)).to_pandas()
+    old_runs = ds.runs[ds.runs["chunk"] == chunk].reset_index(drop=True)
+    operating = ["run_id", "speed", "input_torque", "backlash", "error_amplitude", "crack_depth"]
+    assert new_runs[operating].equals(old_runs[operating])
+    same_state = (new_runs["state"] == old_runs["state"]) & (
+        new_runs["run_label"] == old_runs["run_label"]
+    )
+    assert same_state.mean() >= 0.8, old_runs.loc[~same_state, ["run_id", "state"]]
+    periodic = same_state & (old_runs["state"] == "periodic")
+    assert periodic.sum() >= 0.3 * len(old_runs)
+    agree = []
+    for run_id in old_runs.loc[periodic, "run_id"]:
+        a = ds.points[ds.points["run_id"] == run_id][["x0", "x1"]].to_numpy()
+        b = new_points[new_points["run_id"] == run_id][["x0", "x1"]].to_numpy()
+        extent = np.ptp(a, axis=0) + 1e-300
+        agree.append(a.shape == b.shape and bool(np.all(np.abs(a - b) <= 1e-6 * extent)))
+    assert np.mean(agree) >= 0.9, agree

@@ -439,6 +439,10 @@ def test_recipe_parts_built_in_python_are_validated_as_the_parser_does() -> None
         (lambda: ParameterSpec("speed", "fixed", ()), "a fixed value needs exactly one"),
         (lambda: AnalysisSettings(rel_tol=-1.0), "[analysis].rel_tol = -1 is out of range"),
         (lambda: AnalysisSettings(lyapunov="yes"), "[analysis].lyapunov = 'yes'"),
+        (
+            lambda: AnalysisSettings(lyapunov_extension=0),
+            "[analysis].lyapunov_extension = 0 is out of range; allowed [1, inf]",
+        ),
         (lambda: RecordSettings(spectrum_window="kaiser"), "spectrum_window = 'kaiser'"),
     ]
     for build, message in cases:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import re
 from collections import Counter
 from pathlib import Path
@@ -178,7 +179,8 @@ def test_evaluate_passes_and_fails_the_bar(
     # measured (notes): the 0.5 mm cracks mostly missed; one 4 mm crack on a torus called
     # chaotic (run 51: every descriptor past the thresholds); the period-21 cracks of 2 and
     # 3 mm that were called chaotic until session 13 are vetoed as periodic through noise
-    assert found == ["7/20", "16/17", "19/19", "19/19", "18/19"]
+    # (since session 20's regeneration run 155, chaotic before, is a period-21 2 mm crack: found)
+    assert found == ["7/20", "16/17", "20/20", "19/19", "18/19"]
     f1 = json.loads(report.read_text())["held-out heldout_operating"]["clean"]["HDBSCAN"]
     value = f1["points"]["macro_f1"]
     assert (
@@ -252,14 +254,21 @@ def test_diagnose_dataset_writes_table_json_and_plot(
     assert [row["label"] for row in doc["sections"]] == d.section_labels.tolist()
     np.testing.assert_allclose(table["confidence"], d.section_confidence, rtol=1e-12)
     assert table["dataset_label"].tolist() == test.runs.loc[d.section_ids, "run_label"].tolist()
-    # measured: 242 of 256 sections (94.5 %) get their physical run label; the misses are
-    # 11 faulty runs called healthy (10 of q = 0.5 mm, one of 1 mm), 1 faulty run called
-    # chaotic (a torus; 3 until the periodic-through-noise veto of session 13) and 2 healthy
-    # runs (periods 7 and 21) called faulty
+    # measured (session 20's sets): 241 of 256 sections (94.1 %) get their physical run label;
+    # the misses are 11 faulty runs called healthy (10 of q = 0.5 mm, one of 1 mm), 1 faulty
+    # run called chaotic (run 51, a torus; 3 until the periodic-through-noise veto of session
+    # 13), 2 healthy runs called faulty (cracks of 0.5 and 1 mm within the twin's tolerance,
+    # periods 7 and 21) and 1 chaotic run called healthy (run 168: λ = 100 ± 22 /s,
+    # quasi-periodic on the machines before)
     hit = table["label"] == table["dataset_label"]
-    assert int(hit.sum()) == 242
+    assert int(hit.sum()) == 241
     missed = Counter(zip(table["dataset_label"][~hit], table["label"][~hit], strict=True))
-    assert missed == {("faulty", "healthy"): 11, ("faulty", "chaotic"): 1, ("healthy", "faulty"): 2}
+    assert missed == {
+        ("faulty", "healthy"): 11,
+        ("faulty", "chaotic"): 1,
+        ("healthy", "faulty"): 2,
+        ("chaotic", "healthy"): 1,
+    }
 
 
 def test_diagnose_a_response_file(
@@ -344,28 +353,71 @@ def test_section_model_refuses_recording_flags(
         )
 
 
+def _gate_bars() -> dict[tuple[str, str], tuple[float, float]]:
+    """The accuracy gate of .ci/run: (method, set) → (point bar, section bar)."""
+    text = (ROOT / ".ci" / "run").read_text()
+    block = text.split("<<'GATE'\n")[1].split("\nGATE")[0]
+    bars = {}
+    for line in block.splitlines():
+        method, data, point, section = line.split()
+        bars[(method, data)] = (float(point), float(section))
+    return bars
+
+
 def test_the_gate_also_bars_the_section_calls(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """A model whose section-fault share was raised to 0.5 keeps every point label, so the point
     bar passed it (0.9484) while it found 48 instead of 76 of the 78 deep cracks (the sets of
     plan scheme 1; on the redrawn ones, since session 13, 0.9495, and 55 instead of 77 of the
-    89 faulty runs; since the relaxation centre, session 16, 0.9539 with section F1 0.8760)."""
+    89 faulty runs; since the relaxation centre, session 16, 0.9539 with section F1 0.8760;
+    since the regeneration of session 20, 0.9504 with 0.8732, 57 of 75).  The bars are read
+    from .ci/run."""
     from gearfault.diagnosis.modelfile import save_model
 
+    point_bar, section_bar = _gate_bars()[("hdbscan", HELDOUT.name)]
+    good = ["evaluate", "--model", str(ROOT / "models" / "reference-hdbscan"), "--data",
+            str(HELDOUT)]  # fmt: skip
+    assert main([*good, "--min-macro-f1", str(point_bar),
+                 "--min-section-macro-f1", str(section_bar)]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    point = out.split("HDBSCAN point macro F1 (lowest over parts): ")[1].split()[0]
     committed = load_model(ROOT / "models" / "reference-hdbscan")
     est = committed.estimator
     est.section_fault_share_ = 0.5
     broken = tmp_path / "broken"
     save_model(broken, est, input_spec=committed.input, card=committed.card)
-    argv = ["evaluate", "--model", str(broken), "--data", str(HELDOUT), "--min-macro-f1", "0.943"]
+    argv = ["evaluate", "--model", str(broken), "--data", str(HELDOUT), "--min-macro-f1",
+            str(point_bar)]  # fmt: skip
     assert main(argv) == 0  # the point bar of .ci/run alone lets it through
     out = capsys.readouterr().out
-    assert "HDBSCAN point macro F1 (lowest over parts): 0.9539" in out
+    assert f"HDBSCAN point macro F1 (lowest over parts): {point}" in out  # every point kept
     section = float(out.split("HDBSCAN section macro F1 (lowest over parts): ")[1].split()[0])
-    assert section < 0.88  # 0.8760; 0.9492 for the committed model
-    assert main([*argv, "--min-section-macro-f1", "0.939"]) == 1
+    assert section < section_bar - 0.05
+    assert main([*argv, "--min-section-macro-f1", str(section_bar)]) == 1
     err = capsys.readouterr().err
-    assert f"HDBSCAN section macro F1 {section:.4f} is below the bar 0.9390" in err
-    assert main(["evaluate", "--model", str(ROOT / "models" / "reference-hdbscan"),
-                 "--data", str(HELDOUT), "--min-section-macro-f1", "0.939"]) == 0  # fmt: skip
+    assert f"HDBSCAN section macro F1 {section:.4f} is below the bar {section_bar:.4f}" in err
+
+
+def test_the_gate_bars_lie_just_under_the_committed_models_scores() -> None:
+    """Each bar of .ci/run is the committed model's score on its set minus 0.01, rounded down
+    to 0.001 (docs/notes/diagnosis.md, "CI gate"): a retrained model or a regenerated set
+    whose bars were not re-measured fails here, whichever way the score moved."""
+    from sklearn.metrics import f1_score
+
+    bars = _gate_bars()
+    assert len(bars) == 6
+    for (method, data), (point_bar, section_bar) in bars.items():
+        est = load_model(ROOT / "models" / f"reference-{method}").estimator
+        sections = load_sections(ROOT / "datasets" / data)
+        diag = est.diagnose(sections.X, sections.groups)
+        point = f1_score(sections.y, diag.point_labels, labels=list(POINT_LABELS), average="macro")
+        runs = sections.runs.loc[np.asarray(diag.section_ids)]
+        section = f1_score(
+            runs["run_label"].to_numpy(),
+            diag.section_labels,
+            labels=list(SECTION_LABELS),
+            average="macro",
+        )
+        assert point_bar == math.floor((point - 0.01) * 1000) / 1000, (method, data, point)
+        assert section_bar == math.floor((section - 0.01) * 1000) / 1000, (method, data, section)

@@ -725,12 +725,15 @@ def test_a_healthy_long_period_orbit_is_healthy_and_its_crack_is_found(cls):
 
 @pytest.mark.parametrize("model", ["reference-dbscan", "reference-hdbscan"])
 def test_committed_healthy_long_period_runs_are_healthy(model):
-    """The reference models' false alarms of session 16 on the training set (run 6, a torus
-    averaged over 4 revolutions) and on ``heldout_depth`` (run 10, period 54 mesh periods,
-    averaged over 4 revolutions; run 234, a torus averaged over 6): tooth-locked, their
-    phases up to 64–87 Eps apart, but the teeth of their one-revolution profiles within
-    0.3–1.1 Eps of its centre (F 0.06–1.1), now healthy with every point periodic.  Without
-    the profile test each is faulty, 252–397 of 420 points faults."""
+    """A false alarm of the reference models of session 16 on ``heldout_depth`` (run 10, period
+    54 mesh periods, averaged over 4 revolutions): tooth-locked, its phases far more than Eps
+    apart, but the teeth of its one-revolution profile within about 1 Eps of its centre, now
+    healthy with every point periodic; without the profile test faulty, 350 of 420 points
+    faults.  The two others of session 16 left the committed sets at the regeneration of
+    session 20: ``reference`` run 6 (a torus averaged over 4 revolutions) is labelled chaotic
+    (its exponent, 65 ± 34 /s over the record, is 83 ± 16 /s averaged over 4 records) and
+    ``heldout_depth`` run 234 (a torus averaged over 6) is no longer tooth-locked on the new
+    machine."""
     from pathlib import Path
 
     from gearfault.diagnosis.evaluate import load_sections
@@ -740,13 +743,13 @@ def test_committed_healthy_long_period_runs_are_healthy(model):
     est = load_model(root / "models" / model).estimator
     old = clone(est).set_params(revolution_profile=False)
     old.__dict__.update({k: v for k, v in est.__dict__.items() if k.endswith("_")})
-    for name, runs in (("reference", (6,)), ("heldout_depth", (10, 234))):
+    for name, runs in (("heldout_depth", (10,)),):
         data = load_sections(root / "datasets" / name)
         for rid in runs:
             rows = data.groups == rid
             assert data.runs.loc[rid, "run_label"] == "healthy"
             prep = est._prepare(data.X[rows])
-            assert prep.avg.tooth_locked and prep.avg.points.shape[0] in (4 * Z, 6 * Z)
+            assert prep.avg.tooth_locked and prep.avg.points.shape[0] == 4 * Z
             d = est.diagnose(data.X[rows])
             assert d.section_labels[0] == "healthy", (name, rid)
             assert set(d.point_labels) == {"periodic"}
@@ -764,7 +767,13 @@ def test_committed_healthy_period_10_run_is_healthy(model):
     Its 42-phase averaged period mixes states (10 ∤ 42), so the phase means differ by more
     than Eps and the tooth-lock test fires; before the lag test the reference models called
     81 % of its points faults.  It repeats within 2 % of its spread after 2 strobes.
+
+    The period-10 orbit follows a chaotic transient: on the machines of sessions 2–19 it was
+    reached within the recipe's 50 transient revolutions, on session 20's (other CPU, same
+    code) the run is still chaotic after 50 and 60 revolutions and period 10 after 100, 200
+    and 400, so the run is simulated with 100.
     """
+    import dataclasses
     from pathlib import Path
 
     from gearfault.diagnosis.modelfile import load_model
@@ -785,7 +794,8 @@ def test_committed_healthy_period_10_run_is_healthy(model):
         bearing_damping_ratio=0.03,
     )
     spec = RunSpec(218, 109, 13, 218, operating, None, 55.14539960771799)
-    run = simulate_run(recipe, spec)
+    longer = dataclasses.replace(recipe.integration, transient_revolutions=100)
+    run = simulate_run(dataclasses.replace(recipe, integration=longer), spec)
     assert run.ok and run.row["period"] == 10
     est = load_model(root / "models" / model).estimator
     d = est.diagnose(run.mesh_measured)

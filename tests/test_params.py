@@ -206,12 +206,14 @@ def _used_elsewhere():
     from gearfault.features import checks, indicators, speed, tsa
     from gearfault.reproduce.calibration import SWEEP_LIMITS
     from gearfault.reproduce.pipeline import ReproduceSettings, defaults_from_assumptions
+    from gearfault.simulator.analysis import analyse_run
     from gearfault.simulator.mesh.compliance import (
         crack_section,
         hertz_specific_compliance,
         tooth_profile,
     )
     from gearfault.simulator.mesh.geometry import pair_geometry
+    from gearfault.simulator.recipe import AnalysisSettings
 
     def default_arg(fn, name):
         return inspect.signature(fn).parameters[name].default
@@ -299,6 +301,10 @@ def _used_elsewhere():
         "FEATURE_NB4_HALF_BAND": [
             (default_arg(indicators.nb4, "half_band"), None),
             (default_arg(indicators.condition_indicators, "nb4_half_band"), None),
+        ],
+        "LYAPUNOV_EXTENSION": [
+            (default_arg(analyse_run, "lyapunov_extension"), 16),
+            (AnalysisSettings().lyapunov_extension, A.LYAPUNOV_EXTENSION.value),
         ],
         "FEATURE_MIN_REVOLUTIONS": [
             (checks.MIN_REVOLUTIONS, A.FEATURE_MIN_REVOLUTIONS.value),

@@ -20,7 +20,9 @@ with its evidence:
 Decision: periodic if either strobe repeats (the tolerance is ``rel_tol`` of the attractor's
 extent per coordinate, measured on the whole trajectory, not on the strobes); otherwise chaotic
 when the exponent is clearly positive, quasi-periodic when it is not
-(:func:`~gearfault.simulator.motion.classify_motion`).
+(:func:`~gearfault.simulator.motion.classify_motion`).  An exponent above the chaos threshold
+but within 3 standard errors over the record is undecided: the same tangent run is continued
+to 4 and 16 records (``lyapunov_extension``) and the longer estimate decides.
 
 The strobes are bit-identical to those of :func:`~gearfault.simulator.dynamics.simulate` with
 the same options and initial state (same kernel, same step sequence).  A blow-up raises
@@ -31,6 +33,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -61,6 +64,7 @@ from gearfault.simulator.motion import (
     PeriodResult,
     classify_motion,
     detect_period,
+    exponent_undecided,
 )
 
 __all__ = [
@@ -77,6 +81,10 @@ DEFAULT_ALIGNMENT_REVOLUTIONS = 4
 """Revolutions the tangent vector runs before its growth is averaged (it must first align with
 the most unstable direction; 4 revolutions = 84 mesh periods ≈ 24 ms at 10 000 r/min, many
 times the inverse gap between the two largest exponents of the damped pair)."""
+
+EXTENSION_STEP = 4
+"""Factor by which an undecided exponent's average is lengthened at each step (it halves the
+standard error)."""
 
 SCALE_SAMPLES_PER_MESH_PERIOD = 32
 """Samples per mesh period used to measure the attractor's extent (the period tolerance's
@@ -645,6 +653,43 @@ def _tangent_growth(
     return np.asarray(growth, dtype=np.float64)
 
 
+def _settle_exponent(
+    estimate: LyapunovEstimate,
+    growth_over: Callable[[int], FloatArray],
+    mesh_period: float,
+    record_revolutions: int,
+    max_records: int,
+) -> tuple[LyapunovEstimate, list[str]]:
+    """Lengthen an undecided exponent's average by :data:`EXTENSION_STEP` records at a time.
+
+    ``growth_over(records)`` is the log growth per mesh period of the same tangent run over
+    that many records; the loop stops when the exponent is decided
+    (:func:`~gearfault.simulator.motion.exponent_undecided` false) or ``max_records`` would be
+    passed.  A tangent run that diverges beyond the record leaves the last estimate standing.
+    Returns the estimate and one evidence line per step.
+    """
+    notes: list[str] = []
+    records = 1
+    while records * EXTENSION_STEP <= max_records and exponent_undecided(estimate, mesh_period):
+        undecided, records = estimate, records * EXTENSION_STEP
+        try:
+            growth = growth_over(records)
+        except SimulationDiverged as exc:
+            notes.append(
+                f"exponent not extended to {records} records: {' '.join(str(exc).split())}"
+            )
+            break
+        estimate = lyapunov_from_growth(
+            growth, mesh_period, n_blocks=N_BLOCKS, method="variational", unit="1/s"
+        )
+        notes.append(
+            f"exponent {undecided.exponent:.4g} ± {undecided.standard_error:.2g} 1/s over "
+            f"{records // EXTENSION_STEP} record(s) undecided: averaged over {records} records "
+            f"({records * record_revolutions} revolutions)"
+        )
+    return estimate, notes
+
+
 # ---------------------------------------------------------------------------------------------
 # the analysis
 # ---------------------------------------------------------------------------------------------
@@ -664,6 +709,7 @@ def analyse_run(
     max_period: int = DEFAULT_MAX_PERIOD,
     zero_one: bool | Literal["auto"] = True,
     alignment_revolutions: int = DEFAULT_ALIGNMENT_REVOLUTIONS,
+    lyapunov_extension: int = int(A.LYAPUNOV_EXTENSION.value),
 ) -> RunAnalysis:
     """Integrate one run with the fast kernel and classify its motion state.
 
@@ -707,6 +753,14 @@ def analyse_run(
     alignment_revolutions : int
         Revolutions the tangent vector runs from the start of the record before its growth is
         averaged over ``record_revolutions`` revolutions (≥ 0).
+    lyapunov_extension : int
+        Longest average of an undecided exponent, in records (≥ 1; 1: never extended).  When
+        neither strobe repeats and the exponent over the record is above the chaos threshold but
+        within 3 standard errors (:func:`~gearfault.simulator.motion.exponent_undecided`), the
+        same tangent run (same start, same initial vector) is continued to 4, 16, … times the
+        record, up to this many, until the exponent is decided; the run is classified by the
+        last estimate and the evidence says so (``assumptions.LYAPUNOV_EXTENSION``).  The
+        strobes and the series stay those of the record.
 
     Returns
     -------
@@ -724,6 +778,7 @@ def analyse_run(
     )
     series_every = _check_count("series_every", series_every, 0)
     alignment_revolutions = _check_count("alignment_revolutions", alignment_revolutions, 0)
+    lyapunov_extension = _check_count("lyapunov_extension", lyapunov_extension, 1)
     if not (isinstance(rel_tol, int | float) and 0.0 < float(rel_tol) < 1.0):
         raise ValueError(f"rel_tol = {rel_tol!r} is out of range; allowed (0, 1)")
     max_period = _check_count("max_period", max_period, 1)
@@ -804,6 +859,7 @@ def analyse_run(
     root = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
     tangent_seed, zero_one_seed = _children(root)
     estimate: LyapunovEstimate | None = None
+    extension_notes: list[str] = []
     n_average = options.record_revolutions * z1
     if want_lyapunov:
         if n_average < N_BLOCKS:
@@ -823,6 +879,22 @@ def analyse_run(
         estimate = lyapunov_from_growth(
             growth, model.mesh_period, n_blocks=N_BLOCKS, method="variational", unit="1/s"
         )
+        if not periodic:
+            estimate, extension_notes = _settle_exponent(
+                estimate,
+                lambda records: _tangent_growth(
+                    system,
+                    record_start,
+                    alignment_revolutions * z1,
+                    records * n_average,
+                    np.random.default_rng(tangent_seed),
+                    model,
+                    params,
+                ),
+                model.mesh_period,
+                options.record_revolutions,
+                lyapunov_extension,
+            )
 
     # classification
     if not periodic and not use_zero_one and estimate is None:
@@ -863,7 +935,7 @@ def analyse_run(
         motion.decided_by,
         motion.agreement,
     )
-    evidence = list(motion.evidence)
+    evidence = list(motion.evidence) + extension_notes
     mesh_period = motion.period
     revolution_period = revolution.period
     if revolution.period is not None:

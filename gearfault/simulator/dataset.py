@@ -82,6 +82,7 @@ __all__ = [
     "dataset_summary",
     "generate_dataset",
     "load_dataset",
+    "numerics_platform",
     "sensor_signal",
     "simulate_run",
     "verify_dataset",
@@ -413,6 +414,7 @@ def _simulate_run(recipe: Recipe, spec: RunSpec, row: dict[str, Any]) -> RunProd
         series_every=stride,
         rel_tol=recipe.analysis.rel_tol,
         max_period=recipe.analysis.max_period,
+        lyapunov_extension=recipe.analysis.lyapunov_extension,
     )
     z1 = pair.pinion.teeth
     f_r = spec.operating.speed / (2.0 * math.pi)
@@ -860,7 +862,39 @@ def _other_recipe(data: dict[str, Any], recipe: Recipe, opening: str) -> str:
             "the same recipe drawn under another plan scheme (its runs are not this "
             f"version's plan, scheme {PLAN_SCHEME})"
         )
-    return f"another recipe {opening}sha256 {str(data.get('recipe_sha256'))[:12]}…)"
+    old = data.get("recipe")
+    added, changed = _recipe_differences(old if isinstance(old, dict) else {}, recipe.to_dict())
+    if added and not changed:
+        return (
+            f"the same recipe under the defaults of an earlier gearfault {opening}sha256 "
+            f"{str(data.get('recipe_sha256'))[:12]}…, this version's {recipe.sha256()[:12]}…: "
+            f"settings added since: {', '.join(added)})"
+        )
+    what = f"; it differs in {', '.join(changed[:5])}" if changed else ""
+    return (
+        f"another recipe {opening}sha256 {str(data.get('recipe_sha256'))[:12]}…, this one's "
+        f"{recipe.sha256()[:12]}…{what})"
+    )
+
+
+def _recipe_differences(
+    old: dict[str, Any], new: dict[str, Any], prefix: str = ""
+) -> tuple[list[str], list[str]]:
+    """Keys of ``new`` missing from ``old``, and keys whose values differ (dotted paths)."""
+    added: list[str] = []
+    changed: list[str] = []
+    for key, value in new.items():
+        name = f"{prefix}{key}"
+        if key not in old:
+            added.append(name)
+        elif isinstance(value, dict) and isinstance(old[key], dict):
+            a, c = _recipe_differences(old[key], value, name + ".")
+            added += a
+            changed += c
+        elif json.dumps(old[key], sort_keys=True) != json.dumps(value, sort_keys=True):
+            changed.append(name)
+    changed += [f"{prefix}{key}" for key in old if key not in new]
+    return added, changed
 
 
 def _check_directory(root: Path, recipe: Recipe) -> None:
@@ -1010,6 +1044,29 @@ def generate_dataset(
     )
 
 
+def numerics_platform() -> dict[str, str]:
+    """What the bytes of a dataset depend on besides the recipe and the code.
+
+    A chaotic run amplifies a last-bit difference of any floating-point operation, and where
+    two attractors coexist such a difference can pick the other one; the compiled kernels
+    (numba/LLVM, compiled for the host CPU), NumPy/SciPy and the machine decide those bits.  On
+    the same platform a recipe gives the same bytes; on another one, regular runs agree to
+    round-off and a few borderline runs may change state (docs/notes/dataset.md).  Returned:
+    the versions of Python, NumPy, SciPy, numba, llvmlite and pyarrow, the machine
+    architecture and the CPU name LLVM compiles for.
+    """
+    import platform
+    from importlib.metadata import version
+
+    import llvmlite.binding as llvm
+
+    out = {"python": platform.python_version(), "machine": platform.machine()}
+    for name in ("numpy", "scipy", "numba", "llvmlite", "pyarrow"):
+        out[name] = version(name)
+    out["cpu"] = str(llvm.get_host_cpu_name())
+    return out
+
+
 def _write_manifest(root: Path, recipe: Recipe, records: Sequence[dict[str, Any]]) -> None:
     import pyarrow.parquet as pq
 
@@ -1029,6 +1086,7 @@ def _write_manifest(root: Path, recipe: Recipe, records: Sequence[dict[str, Any]
         "format": FORMAT,
         "schema_version": SCHEMA_VERSION,
         "package_version": __version__,
+        "numerics": numerics_platform(),
         "name": recipe.name,
         "seed": recipe.seed,
         "recipe_sha256": recipe.sha256(),
@@ -1295,6 +1353,10 @@ def dataset_summary(ds: Dataset) -> str:
         f"chunks; points {len(pts)}; sensor {m['sensor']['quantity']} of "
         f"{m['sensor']['coordinate']} [{m['sensor']['unit']}]",
         "checksums: all files match the manifest",
+    ]
+    if "numerics" in m:  # sets written before it was recorded lack it
+        lines.append("computed with: " + ", ".join(f"{k} {v}" for k, v in m["numerics"].items()))
+    lines += [
         "",
         "run labels:   " + _counts_line(ok["run_label"], ("healthy", "faulty", "chaotic")),
         "motion state: " + _counts_line(ok["state"], ("periodic", "quasi-periodic", "chaotic")),

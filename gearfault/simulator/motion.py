@@ -63,6 +63,38 @@ DEFAULT_N_SIGMA = 3.0
 MIN_ZERO_ONE_SAMPLES = 100
 
 
+def exponent_undecided(
+    lyapunov: LyapunovEstimate,
+    strobe_period: float,
+    *,
+    lyapunov_threshold: float = DEFAULT_LYAPUNOV_THRESHOLD,
+    n_sigma: float = DEFAULT_N_SIGMA,
+) -> bool:
+    """Whether an exponent is above the chaos threshold but not yet significant.
+
+    The chaos criterion of :func:`classify_motion` asks for ``λ·T > lyapunov_threshold`` and
+    ``λ > n_sigma`` standard errors.  An exponent that passes the first test and fails the second
+    is *undecided*: a longer average (the standard error falls as 1/√T) can settle it, which
+    :func:`gearfault.simulator.analysis.analyse_run` does (``lyapunov_extension``).
+
+    Parameters
+    ----------
+    lyapunov : LyapunovEstimate
+        The estimate [1/s for the gear].
+    strobe_period : float
+        Strobe period in the exponent's time unit [s for the gear; 1 for maps].
+    lyapunov_threshold : float
+        Smallest exponent per strobe period counted as chaos [dimensionless].
+    n_sigma : float
+        Standard errors the exponent must exceed.
+    """
+    per_strobe = lyapunov.exponent * strobe_period
+    error = lyapunov.standard_error * strobe_period
+    if not (math.isfinite(per_strobe) and math.isfinite(error)):
+        return False
+    return bool(per_strobe > lyapunov_threshold and not per_strobe > n_sigma * error)
+
+
 # ---------------------------------------------------------------------------------------------
 # period detection
 # ---------------------------------------------------------------------------------------------

@@ -48,6 +48,7 @@ key.  All values are SI (m, rad, rad/s, N·m).  Layout (every section but ``[des
     zero_one = true                      # the 0–1 test (same choices)
     max_period = 64
     rel_tol = 1.0e-3
+    lyapunov_extension = 16              # undecided exponents averaged up to 16 records
 
     [labels]                             # the ground-truth rule (gearfault.simulator.labels)
     ...
@@ -81,6 +82,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from gearfault import assumptions as A
 from gearfault.params import Crack, GearPair, IntegrationOptions, MeshOptions, Operating
 from gearfault.simulator.labels import LabelThresholds
 
@@ -488,12 +490,16 @@ class AnalysisSettings:
         Longest period tried at the mesh strobe [mesh periods].
     rel_tol : float
         Period tolerance relative to each coordinate's extent.
+    lyapunov_extension : int
+        Longest average of an exponent that the record leaves undecided, in records (1: never
+        extended; ``analyse_run``'s ``lyapunov_extension``).
     """
 
     lyapunov: bool | str = True
     zero_one: bool | str = True
     max_period: int = 64
     rel_tol: float = 1e-3
+    lyapunov_extension: int = int(A.LYAPUNOV_EXTENSION.value)
 
     def __post_init__(self) -> None:
         for key in ("lyapunov", "zero_one"):
@@ -504,6 +510,7 @@ class AnalysisSettings:
                     "'auto'"
                 )
         _integer("[analysis].max_period", self.max_period, 1)
+        _integer("[analysis].lyapunov_extension", self.lyapunov_extension, 1)
         rel_tol = _real("[analysis].rel_tol", self.rel_tol)
         if not 0.0 < rel_tol < 1.0:
             raise ValueError(
