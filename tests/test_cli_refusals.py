@@ -495,3 +495,12 @@ def test_a_recording_given_twice_to_train_is_refused(tmp_path, capsys):
         f"(as {str(rec)!r} too); each recording may be given once"
     )
     assert not (tmp_path / "m.json").exists()
+
+
+@pytest.mark.parametrize("command", [["demo", "--quick"], ["reproduce", "--quick"]])
+def test_an_output_directory_that_is_a_file_is_refused_before_any_work(tmp_path, capsys, command):
+    taken = tmp_path / "sim.npz"
+    taken.write_bytes(b"mine")
+    line = _one_line_error(capsys, main([*command, "--out", str(taken)]))
+    assert line == f"gearfault: error: --out {str(taken)!r}: exists and is not a directory"
+    assert taken.read_bytes() == b"mine"

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import argparse
 
+from gearfault.cli.common import checked_output_dir
+
 NAME = "demo"
 HELP = "run the main job end to end (about 1.5 minutes on 2 idle cores) and write the HTML report"
 
@@ -43,6 +45,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.workers < 1:
         raise ValueError(f"--workers = {args.workers} is out of range; allowed >= 1")
+    checked_output_dir(str(args.out))
     try:
         run_demo(args.out, quick=args.quick, workers=args.workers, progress=not args.no_progress)
     except DemoError as exc:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from gearfault.cli.common import checked_output_dir
+
 NAME = "reproduce"
 HELP = (
     "regenerate the paper's Figs. 5-20 and write the claims scorecard (Markdown + JSON); "
@@ -42,6 +44,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers = {args.workers} must be >= 1")
+    checked_output_dir(str(args.out))
     if args.calibrate:
         from gearfault.reproduce.calibration import DefaultSet, calibrate, write_calibration
 
