@@ -504,3 +504,12 @@ def test_an_output_directory_that_is_a_file_is_refused_before_any_work(tmp_path,
     line = _one_line_error(capsys, main([*command, "--out", str(taken)]))
     assert line == f"gearfault: error: --out {str(taken)!r}: exists and is not a directory"
     assert taken.read_bytes() == b"mine"
+
+
+def test_two_outputs_may_share_a_device(tmp_path, capsys):
+    """``--csv /dev/null --json /dev/null`` discards both (no file is replaced)."""
+    data = ROOT / "datasets" / "heldout_operating"
+    code = main(["diagnose", str(data), "--model", str(MODEL), "--csv", "/dev/null", "--json",
+                 "/dev/null"])  # fmt: skip
+    assert code == 0, capsys.readouterr().err
+    assert "faulty" in capsys.readouterr().out

@@ -146,6 +146,8 @@ def check_outputs(args: argparse.Namespace, **suffixes: tuple[str, ...] | None) 
         if value is None:
             continue
         key = Path(value).resolve()
+        if key.exists() and not key.is_file():
+            continue  # a device (/dev/null) or pipe: any number of writers may share it
         if key in seen:  # the second writer would silently replace the first one's file
             raise ValueError(
                 f"--{seen[key]} and --{name} name the same file {str(value)!r}; give each its own"
