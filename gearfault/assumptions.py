@@ -395,8 +395,10 @@ LYAPUNOV_EXTENSION = _a(
     "record (the standard error falls as 1/sqrt(T)) and decides on the longer estimate.  On 30 "
     "newly drawn sets of the reference recipe (7 680 runs) 59 of the 368 runs then called "
     "quasi-periodic were undecided (0.5-3.0 standard errors); averaged 4 times longer, 43 of them "
-    "were chaotic by the same 3-sigma rule.  Decided runs are unchanged; the cost is a tangent run "
-    "of at most 16 records for the undecided ones only.",
+    "were chaotic by the same 3-sigma rule.  Only a chaotic longer average replaces the record's "
+    "estimate (a regular one describes the motion after the record, e.g. a chaotic transient "
+    "that settles).  Decided runs are unchanged; the cost, for undecided runs only, is a tangent "
+    "run over 4 and then 16 records, each from the record's start.",
 )
 LABEL_FAULT_FLOOR = _a(
     "LABEL_FAULT_FLOOR",

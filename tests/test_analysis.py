@@ -347,29 +347,68 @@ def test_an_undecided_exponent_is_averaged_longer_from_the_same_start():
     np.testing.assert_array_equal(full.mesh_strobe_state, short.mesh_strobe_state)
     assert full.mesh_residual == short.mesh_residual
     period = 1.0 / short.mesh_frequency
-    if exponent_undecided(short.lyapunov_estimate, period):  # as seen here (1.7 σ)
-        ratio = full.lyapunov_estimate.averaging_time / short.lyapunov_estimate.averaging_time
-        records = round(ratio)
-        assert records in (4, 16)
-        assert full.lyapunov_std < short.lyapunov_std
-        assert any(f"averaged over {records} records" in e for e in full.evidence)
-        assert exponent_undecided(full.lyapunov_estimate, period) == (
-            full.state == "quasi-periodic" and records == 16
-        )
-        # the extension is the same tangent run as a record that long would give
-        long = analyse_run(
-            PAIR,
-            BORDERLINE,
-            table,
-            IntegrationOptions(transient_revolutions=50, record_revolutions=20 * records),
-            lyapunov_extension=1,
-            **kw,
-        )
-        assert full.lyapunov == pytest.approx(long.lyapunov, rel=1e-12)
-        assert full.lyapunov_std == pytest.approx(long.lyapunov_std, rel=1e-12)
-        assert full.state == long.state == "chaotic"
-    else:  # decided by the record: nothing is extended
+    if not exponent_undecided(short.lyapunov_estimate, period):  # decided: nothing extended
         assert full.lyapunov == short.lyapunov and full.evidence == short.evidence
+        return
+    # as seen here (1.7 σ): averaged longer
+    assert any("over the record undecided" in e for e in full.evidence)
+    if full.state != "chaotic":  # not confirmed: the record's estimate stands
+        assert full.lyapunov == short.lyapunov and full.state == short.state
+        assert full.evidence[-2].endswith("the record's estimate stands")
+        return
+    ratio = full.lyapunov_estimate.averaging_time / short.lyapunov_estimate.averaging_time
+    records = round(ratio)
+    assert records in (4, 16) and full.lyapunov_std < short.lyapunov_std
+    assert any(f"over {records} records" in e for e in full.evidence)
+    # the extension is the same tangent run as a record that long would give
+    long = analyse_run(
+        PAIR,
+        BORDERLINE,
+        table,
+        IntegrationOptions(transient_revolutions=50, record_revolutions=20 * records),
+        lyapunov_extension=1,
+        **kw,
+    )
+    assert full.lyapunov == pytest.approx(long.lyapunov, rel=1e-12)
+    assert full.lyapunov_std == pytest.approx(long.lyapunov_std, rel=1e-12)
+    assert long.state == "chaotic"
+
+
+def _growth(rate_per_period: float, spread: float, n: int) -> np.ndarray:
+    """Log growth per mesh period: a mean rate and alternating block-to-block scatter."""
+    blocks = np.repeat(np.tile([spread, -spread], 5), n // 10)
+    return rate_per_period + blocks
+
+
+def test_a_longer_average_only_ever_confirms_chaos():
+    """The extension's rule on its own (no simulation): a record estimate that is undecided is
+    replaced by a longer average only when that is chaotic; a regular longer average (the motion
+    after the record settled) or a diverging tangent run leaves the record's estimate."""
+    from gearfault.simulator.analysis import _settle_exponent
+    from gearfault.simulator.lyapunov import lyapunov_from_growth
+
+    period, n = 1e-4, 420  # s, mesh periods of one record
+    record = lyapunov_from_growth(_growth(0.02, 0.05, n), period, n_blocks=10)  # 0.02 ± 0.016
+    assert exponent_undecided(record, period)
+
+    def run(growth_over):
+        return _settle_exponent(record, growth_over, period, 20, 16, 0.01, 3.0)
+
+    # the longer average is less scattered: chaotic (4.8 σ) after one step
+    chaotic, notes = run(lambda records: _growth(0.02, 0.05 / records, records * n))
+    assert chaotic.averaging_time == pytest.approx(4 * record.averaging_time)
+    assert chaotic.exponent * period == pytest.approx(0.02) and len(notes) == 1
+    settled, notes = run(lambda records: _growth(-0.01, 0.05, records * n))
+    assert settled is record and notes[-1].endswith("the record's estimate stands")
+    still, notes = run(lambda records: _growth(0.02, 0.05 * records, records * n))
+    assert still is record and len(notes) == 3  # 4 and 16 records, both undecided
+
+    def diverges(records):
+        raise SimulationDiverged("tangent kernel: runaway", {}, 1.0)
+
+    kept, notes = run(diverges)
+    assert kept is record and len(notes) == 1
+    assert notes[0].startswith("exponent not extended to 4 records: simulation diverged")
 
 
 def test_a_decided_exponent_is_not_extended(healthy, chaotic_run, cracked):
@@ -382,8 +421,11 @@ def test_a_decided_exponent_is_not_extended(healthy, chaotic_run, cracked):
         assert run.lyapunov == once.lyapunov and run.evidence == once.evidence
         assert not any("averaged over" in e for e in run.evidence)
     assert regular.state == "periodic" and chaotic_run.state == "chaotic"
-    with pytest.raises(
-        ValueError,
-        match=re.escape("lyapunov_extension = 0 is out of range; allowed whole numbers >= 1"),
-    ):
-        analyse_run(PAIR, REGULAR, healthy, lyapunov_extension=0)
+    for bad in (0, 5, 1024, True):
+        with pytest.raises(
+            ValueError,
+            match=re.escape(
+                f"lyapunov_extension = {bad!r} is not allowed; choose one of 1, 4, 16, 64, 256"
+            ),
+        ):
+            analyse_run(PAIR, REGULAR, healthy, lyapunov_extension=bad)

@@ -5,6 +5,9 @@ from __future__ import annotations
 import ast
 import subprocess
 import sys
+import threading
+
+import pytest
 
 from gearfault.cli import join_negative_values, main
 from gearfault.config import load_config
@@ -144,6 +147,10 @@ def test_negative_exponent_value_reads_as_the_flags_value(tmp_path):
     assert load_config(out).operating.mean_error == -2.5e-6
 
 
+@pytest.mark.skipif(
+    threading.current_thread() is not threading.main_thread(),
+    reason="the CLI sets its SIGTERM handler in the main thread only",
+)
 def test_sigterm_mid_write_leaves_nothing_behind(tmp_path, monkeypatch, capsys):
     """SIGTERM arriving while a file is being written (here: as the temporary file is
     flushed) ends the command like Ctrl-C does: one line, exit 143, the temporary file

@@ -519,6 +519,8 @@ def test_cli_generate_fails_when_every_run_failed(
         f"reasons are in its runs table's failure column (gearfault dataset info {out})\n"
     )
     assert (D.load_dataset(out).runs["status"] == "failed").all()
+    assert main(argv) == 2  # asked again: finished, and still nothing in it
+    assert "every one of the 3 runs failed" in capsys.readouterr().err
 
 
 # ---------------------------------------------------------------------------------------------

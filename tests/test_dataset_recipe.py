@@ -440,8 +440,8 @@ def test_recipe_parts_built_in_python_are_validated_as_the_parser_does() -> None
         (lambda: AnalysisSettings(rel_tol=-1.0), "[analysis].rel_tol = -1 is out of range"),
         (lambda: AnalysisSettings(lyapunov="yes"), "[analysis].lyapunov = 'yes'"),
         (
-            lambda: AnalysisSettings(lyapunov_extension=0),
-            "[analysis].lyapunov_extension = 0 is out of range; allowed [1, inf]",
+            lambda: AnalysisSettings(lyapunov_extension=5),
+            "[analysis].lyapunov_extension = 5 is not allowed; choose 1, 4, 16, 64 or 256",
         ),
         (lambda: RecordSettings(spectrum_window="kaiser"), "spectrum_window = 'kaiser'"),
     ]

@@ -113,7 +113,6 @@ def _kill_and_resume(
     recipe, expected = reference
     out = tmp_path / "killed"
     rng = np.random.default_rng(len(kills) * 10 + workers)
-    n_chunks = 7
     kept: dict[str, tuple[int, int]] = {}
     for k in kills:
         proc = start(recipe, out, workers)
@@ -129,7 +128,8 @@ def _kill_and_resume(
         for name, ident in kept.items():  # chunks finished before this restart were not redone
             assert now[name] == ident
         kept = now
-        assert len(finished_chunks(out)) < n_chunks
+        # (all chunks may be finished when the kill lands before the manifest, the set's own
+        # commit point, as on session 20's faster machine; resuming then writes only that)
     final = start(recipe, out, workers)
     stdout, stderr = final.communicate(timeout=300)
     assert final.returncode == 0, stderr.decode()

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 import re
 from collections import Counter
 from pathlib import Path
@@ -402,7 +401,8 @@ def test_the_gate_also_bars_the_section_calls(
 def test_the_gate_bars_lie_just_under_the_committed_models_scores() -> None:
     """Each bar of .ci/run is the committed model's score on its set minus 0.01, rounded down
     to 0.001 (docs/notes/diagnosis.md, "CI gate"): a retrained model or a regenerated set
-    whose bars were not re-measured fails here, whichever way the score moved."""
+    whose bars were not re-measured fails here when its score moved by more than 0.001,
+    whichever way."""
     from sklearn.metrics import f1_score
 
     bars = _gate_bars()
@@ -419,5 +419,7 @@ def test_the_gate_bars_lie_just_under_the_committed_models_scores() -> None:
             labels=list(SECTION_LABELS),
             average="macro",
         )
-        assert point_bar == math.floor((point - 0.01) * 1000) / 1000, (method, data, point)
-        assert section_bar == math.floor((section - 0.01) * 1000) / 1000, (method, data, section)
+        # measured − 0.01 rounded down to 0.001; 1e-4 of slack for the last bits of another
+        # machine's arithmetic on the same committed files
+        for bar, score in ((point_bar, point), (section_bar, section)):
+            assert score - 0.011 < bar <= score - 0.01 + 1e-4, (method, data, bar, score)

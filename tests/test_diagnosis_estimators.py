@@ -731,7 +731,8 @@ def test_committed_healthy_long_period_runs_are_healthy(model):
     healthy with every point periodic; without the profile test faulty, 350 of 420 points
     faults.  The two others of session 16 left the committed sets at the regeneration of
     session 20: ``reference`` run 6 (a torus averaged over 4 revolutions) is labelled chaotic
-    (its exponent, 65 ± 34 /s over the record, is 83 ± 16 /s averaged over 4 records) and
+    (its exponent, 57 ± 34 /s over the record on the new machine, is 83 ± 16 /s averaged over
+    4 records) and
     ``heldout_depth`` run 234 (a torus averaged over 6) is no longer tooth-locked on the new
     machine."""
     from pathlib import Path

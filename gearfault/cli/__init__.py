@@ -98,14 +98,17 @@ def _raise_terminated(signum: int, frame: Any) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``gearfault`` console script; returns the exit code."""
-    previous = None
-    if threading.current_thread() is threading.main_thread():
-        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    if threading.current_thread() is not threading.main_thread():
+        return _main(argv)  # signal handlers can be set in the main thread only
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
     try:
         return _main(argv)
+    except Terminated:  # arriving after the command's own handlers
+        print("gearfault: terminated", file=sys.stderr)
+        return 143
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        # None: the previous handler was not set from Python; the default is the closest
+        signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
 
 
 def _main(argv: Sequence[str] | None) -> int:

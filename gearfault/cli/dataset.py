@@ -107,14 +107,14 @@ def run(args: argparse.Namespace) -> int:
             f"{report.path}: complete ({report.n_runs} runs, {report.n_chunks} chunks); "
             "nothing to do"
         )
-        return 0
-    rate = report.runs_per_second
-    print(
-        f"{report.path}: {report.computed_runs} runs in {len(report.computed_chunks)} chunks "
-        f"computed in {report.seconds:.1f} s ({rate:.2f} runs/s); "
-        f"{len(report.reused_chunks)} finished chunks kept; {report.failed_runs} failed runs; "
-        f"{report.n_runs} runs in all"
-    )
+    else:
+        rate = report.runs_per_second
+        print(
+            f"{report.path}: {report.computed_runs} runs in {len(report.computed_chunks)} chunks "
+            f"computed in {report.seconds:.1f} s ({rate:.2f} runs/s); "
+            f"{len(report.reused_chunks)} finished chunks kept; {report.failed_runs} failed runs; "
+            f"{report.n_runs} runs in all"
+        )
     if report.n_runs and report.failed_runs == report.n_runs:
         print(
             f"gearfault: error: every one of the {report.n_runs} runs failed, so the dataset "

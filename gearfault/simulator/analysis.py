@@ -58,7 +58,9 @@ from gearfault.simulator.dynamics.simulate import (
 from gearfault.simulator.lyapunov import LyapunovEstimate, lyapunov_from_growth
 from gearfault.simulator.mesh.table import StiffnessTable
 from gearfault.simulator.motion import (
+    DEFAULT_LYAPUNOV_THRESHOLD,
     DEFAULT_MAX_PERIOD,
+    DEFAULT_N_SIGMA,
     DEFAULT_REL_TOL,
     MotionState,
     PeriodResult,
@@ -85,6 +87,9 @@ times the inverse gap between the two largest exponents of the damped pair)."""
 EXTENSION_STEP = 4
 """Factor by which an undecided exponent's average is lengthened at each step (it halves the
 standard error)."""
+
+EXTENSIONS = (1, 4, 16, 64, 256)
+"""Allowed ``lyapunov_extension`` values [records]: no extension, or one to four steps."""
 
 SCALE_SAMPLES_PER_MESH_PERIOD = 32
 """Samples per mesh period used to measure the attractor's extent (the period tolerance's
@@ -659,35 +664,52 @@ def _settle_exponent(
     mesh_period: float,
     record_revolutions: int,
     max_records: int,
+    lyapunov_threshold: float,
+    n_sigma: float,
 ) -> tuple[LyapunovEstimate, list[str]]:
-    """Lengthen an undecided exponent's average by :data:`EXTENSION_STEP` records at a time.
+    """Settle an undecided exponent on a longer average, towards chaos only.
 
     ``growth_over(records)`` is the log growth per mesh period of the same tangent run over
-    that many records; the loop stops when the exponent is decided
-    (:func:`~gearfault.simulator.motion.exponent_undecided` false) or ``max_records`` would be
-    passed.  A tangent run that diverges beyond the record leaves the last estimate standing.
-    Returns the estimate and one evidence line per step.
+    that many records; the average grows by :data:`EXTENSION_STEP` while the exponent stays
+    undecided (:func:`~gearfault.simulator.motion.exponent_undecided` with these thresholds)
+    and ``max_records`` allows.  Only a longer average that is chaotic by the same rule
+    replaces the record's estimate: one that comes out regular describes the motion after the
+    record (a chaotic transient that settles), not the recorded sections, so the record's
+    estimate stands then, as it does when the tangent run diverges beyond the record.  Returns
+    the estimate and one evidence line per step.
     """
+
+    def undecided(e: LyapunovEstimate) -> bool:
+        return exponent_undecided(
+            e, mesh_period, lyapunov_threshold=lyapunov_threshold, n_sigma=n_sigma
+        )
+
     notes: list[str] = []
+    record = longer = estimate
     records = 1
-    while records * EXTENSION_STEP <= max_records and exponent_undecided(estimate, mesh_period):
-        undecided, records = estimate, records * EXTENSION_STEP
+    while records * EXTENSION_STEP <= max_records and undecided(longer):
+        records *= EXTENSION_STEP
         try:
             growth = growth_over(records)
         except SimulationDiverged as exc:
             notes.append(
                 f"exponent not extended to {records} records: {' '.join(str(exc).split())}"
             )
-            break
-        estimate = lyapunov_from_growth(
+            return record, notes
+        longer = lyapunov_from_growth(
             growth, mesh_period, n_blocks=N_BLOCKS, method="variational", unit="1/s"
         )
         notes.append(
-            f"exponent {undecided.exponent:.4g} ± {undecided.standard_error:.2g} 1/s over "
-            f"{records // EXTENSION_STEP} record(s) undecided: averaged over {records} records "
-            f"({records * record_revolutions} revolutions)"
+            f"exponent {record.exponent:.4g} ± {record.standard_error:.2g} 1/s over the record "
+            f"undecided: {longer.exponent:.4g} ± {longer.standard_error:.2g} 1/s over {records} "
+            f"records ({records * record_revolutions} revolutions)"
         )
-    return estimate, notes
+    per_strobe = longer.exponent * mesh_period
+    if longer is not record and per_strobe > lyapunov_threshold and not undecided(longer):
+        return longer, notes  # chaotic on the longer average
+    if longer is not record:
+        notes.append("not chaotic on the longer average: the record's estimate stands")
+    return record, notes
 
 
 # ---------------------------------------------------------------------------------------------
@@ -710,6 +732,8 @@ def analyse_run(
     zero_one: bool | Literal["auto"] = True,
     alignment_revolutions: int = DEFAULT_ALIGNMENT_REVOLUTIONS,
     lyapunov_extension: int = int(A.LYAPUNOV_EXTENSION.value),
+    lyapunov_threshold: float = DEFAULT_LYAPUNOV_THRESHOLD,
+    n_sigma: float = DEFAULT_N_SIGMA,
 ) -> RunAnalysis:
     """Integrate one run with the fast kernel and classify its motion state.
 
@@ -754,13 +778,18 @@ def analyse_run(
         Revolutions the tangent vector runs from the start of the record before its growth is
         averaged over ``record_revolutions`` revolutions (≥ 0).
     lyapunov_extension : int
-        Longest average of an undecided exponent, in records (≥ 1; 1: never extended).  When
-        neither strobe repeats and the exponent over the record is above the chaos threshold but
-        within 3 standard errors (:func:`~gearfault.simulator.motion.exponent_undecided`), the
-        same tangent run (same start, same initial vector) is continued to 4, 16, … times the
-        record, up to this many, until the exponent is decided; the run is classified by the
-        last estimate and the evidence says so (``assumptions.LYAPUNOV_EXTENSION``).  The
-        strobes and the series stay those of the record.
+        Longest average of an undecided exponent, in records: 1 (never extended), 4, 16, 64 or
+        256.  When neither strobe repeats and the exponent over the record is above
+        ``lyapunov_threshold`` but within ``n_sigma`` standard errors
+        (:func:`~gearfault.simulator.motion.exponent_undecided`), the same tangent run (same
+        start, same initial vector) is run again over 4, 16, … records, up to this many, until
+        it is decided.  A longer average that is chaotic replaces the record's estimate (the run
+        is chaotic); one that is not leaves the record's estimate in place, since it describes
+        the motion after the record.  The evidence says which (``assumptions.
+        LYAPUNOV_EXTENSION``); the strobes and the series stay those of the record.
+    lyapunov_threshold, n_sigma : float
+        The chaos criterion of the exponent (per mesh period [dimensionless], and in standard
+        errors), as :func:`~gearfault.simulator.motion.classify_motion` applies it.
 
     Returns
     -------
@@ -778,7 +807,11 @@ def analyse_run(
     )
     series_every = _check_count("series_every", series_every, 0)
     alignment_revolutions = _check_count("alignment_revolutions", alignment_revolutions, 0)
-    lyapunov_extension = _check_count("lyapunov_extension", lyapunov_extension, 1)
+    if lyapunov_extension not in EXTENSIONS or isinstance(lyapunov_extension, bool):
+        raise ValueError(
+            f"lyapunov_extension = {lyapunov_extension!r} is not allowed; choose one of "
+            f"{', '.join(map(str, EXTENSIONS))} (records)"
+        )
     if not (isinstance(rel_tol, int | float) and 0.0 < float(rel_tol) < 1.0):
         raise ValueError(f"rel_tol = {rel_tol!r} is out of range; allowed (0, 1)")
     max_period = _check_count("max_period", max_period, 1)
@@ -894,6 +927,8 @@ def analyse_run(
                 model.mesh_period,
                 options.record_revolutions,
                 lyapunov_extension,
+                lyapunov_threshold,
+                n_sigma,
             )
 
     # classification
@@ -927,6 +962,8 @@ def analyse_run(
         zero_one=use_zero_one,
         observable=0,
         seed=zero_one_seed,
+        lyapunov_threshold=lyapunov_threshold,
+        n_sigma=n_sigma,
     )
 
     state, detail, decided_by, agreement = (

@@ -415,6 +415,9 @@ def _simulate_run(recipe: Recipe, spec: RunSpec, row: dict[str, Any]) -> RunProd
         rel_tol=recipe.analysis.rel_tol,
         max_period=recipe.analysis.max_period,
         lyapunov_extension=recipe.analysis.lyapunov_extension,
+        # the exponent is judged (and extended) by the labels' chaos criterion
+        lyapunov_threshold=recipe.labels.lyapunov_threshold,
+        n_sigma=recipe.labels.lyapunov_sigma,
     )
     z1 = pair.pinion.teeth
     f_r = spec.operating.speed / (2.0 * math.pi)
@@ -863,14 +866,17 @@ def _other_recipe(data: dict[str, Any], recipe: Recipe, opening: str) -> str:
             f"version's plan, scheme {PLAN_SCHEME})"
         )
     old = data.get("recipe")
-    added, changed = _recipe_differences(old if isinstance(old, dict) else {}, recipe.to_dict())
+    if not isinstance(old, dict) or not old:
+        return f"an unreadable recipe {opening}sha256 {str(data.get('recipe_sha256'))[:12]}…)"
+    added, changed = _recipe_differences(old, recipe.to_dict())
     if added and not changed:
         return (
             f"the same recipe under the defaults of an earlier gearfault {opening}sha256 "
             f"{str(data.get('recipe_sha256'))[:12]}…, this version's {recipe.sha256()[:12]}…: "
             f"settings added since: {', '.join(added)})"
         )
-    what = f"; it differs in {', '.join(changed[:5])}" if changed else ""
+    listed = ", ".join(changed[:5]) + (", …" if len(changed) > 5 else "")
+    what = f"; it differs in {listed}" if changed else ""
     return (
         f"another recipe {opening}sha256 {str(data.get('recipe_sha256'))[:12]}…, this one's "
         f"{recipe.sha256()[:12]}…{what})"
@@ -984,8 +990,10 @@ def generate_dataset(
     n_chunks = max(s.chunk for s in plan) + 1
     sha = recipe.sha256()
     if (root / MANIFEST).is_file():
-        verify_dataset(root)
-        return GenerationReport(root, len(plan), n_chunks, (), tuple(range(n_chunks)), 0, 0.0)
+        failed_before = len(verify_dataset(root).get("failed_runs", []))
+        return GenerationReport(
+            root, len(plan), n_chunks, (), tuple(range(n_chunks)), failed_before, 0.0
+        )
     root.mkdir(parents=True, exist_ok=True)
     for sub in (*PARTS, PROGRESS):
         (root / sub).mkdir(exist_ok=True)
@@ -1053,7 +1061,9 @@ def numerics_platform() -> dict[str, str]:
     the same platform a recipe gives the same bytes; on another one, regular runs agree to
     round-off and a few borderline runs may change state (docs/notes/dataset.md).  Returned:
     the versions of Python, NumPy, SciPy, numba, llvmlite and pyarrow, the machine
-    architecture and the CPU name LLVM compiles for.
+    architecture, LLVM's host CPU name and numba's ``NUMBA_CPU_NAME`` / ``NUMBA_CPU_FEATURES``
+    overrides when set.  It is the platform of the process that calls it (the manifest's
+    writer); chunks computed elsewhere (a resumed set, remote dask workers) are not told apart.
     """
     import platform
     from importlib.metadata import version
@@ -1064,6 +1074,9 @@ def numerics_platform() -> dict[str, str]:
     for name in ("numpy", "scipy", "numba", "llvmlite", "pyarrow"):
         out[name] = version(name)
     out["cpu"] = str(llvm.get_host_cpu_name())
+    for key in ("NUMBA_CPU_NAME", "NUMBA_CPU_FEATURES"):
+        if os.environ.get(key):
+            out[key] = os.environ[key]
     return out
 
 

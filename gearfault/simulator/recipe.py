@@ -491,8 +491,8 @@ class AnalysisSettings:
     rel_tol : float
         Period tolerance relative to each coordinate's extent.
     lyapunov_extension : int
-        Longest average of an exponent that the record leaves undecided, in records (1: never
-        extended; ``analyse_run``'s ``lyapunov_extension``).
+        Longest average of an exponent that the record leaves undecided, in records: 1 (never
+        extended), 4, 16, 64 or 256 (``analyse_run``'s ``lyapunov_extension``).
     """
 
     lyapunov: bool | str = True
@@ -510,7 +510,13 @@ class AnalysisSettings:
                     "'auto'"
                 )
         _integer("[analysis].max_period", self.max_period, 1)
-        _integer("[analysis].lyapunov_extension", self.lyapunov_extension, 1)
+        if self.lyapunov_extension not in (1, 4, 16, 64, 256) or isinstance(
+            self.lyapunov_extension, bool
+        ):
+            raise ValueError(
+                f"recipe [analysis].lyapunov_extension = {self.lyapunov_extension!r} is not "
+                "allowed; choose 1, 4, 16, 64 or 256 (records)"
+            )
         rel_tol = _real("[analysis].rel_tol", self.rel_tol)
         if not 0.0 < rel_tol < 1.0:
             raise ValueError(
