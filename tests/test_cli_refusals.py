@@ -263,6 +263,24 @@ def test_options_that_would_do_nothing_are_refused(tmp_path, capsys):
     assert "give --baselines" in _one_line_error(capsys, code)
     code = main(["config", "--out", ""])
     assert "--out '': give a file name" in _one_line_error(capsys, code)
+    # session 20's audit: an option that modifies another, given without it
+    code = main(["features", str(rec), "--period", "20", "--pulses-per-rev", "2", "--teeth",
+                 "20", "--out", str(tmp_path / "f.csv")])  # fmt: skip
+    assert _one_line_error(capsys, code).endswith(
+        "--pulses-per-rev applies to --tach (the tachometer's pulses)"
+    )
+    code = main(["diagnose", str(ROOT / "datasets" / "heldout_depth"), "--model", str(MODEL),
+                 "--max-plots", "5"])  # fmt: skip
+    assert _one_line_error(capsys, code).endswith(
+        "--max-plots applies to --plot (the sections in the cluster figure)"
+    )
+    code = main(["sweep", "--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "2",
+                 "--continuation-transient", "5", "--out", str(tmp_path / "sw")])  # fmt: skip
+    assert _one_line_error(capsys, code).endswith(
+        "--continuation-transient applies to chained runs; give --continuation forward, "
+        "backward or both"
+    )
+    assert not (tmp_path / "f.csv").exists() and not (tmp_path / "sw").exists()
 
 
 # ------------------------------------------------------------------------ replay, second round

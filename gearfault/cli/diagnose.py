@@ -23,6 +23,10 @@ from typing import Any
 from gearfault.cli.common import FIGURE_SUFFIXES, check_outputs, refuse_overwriting_inputs
 
 NAME = "diagnose"
+
+MAX_PLOTS = 6
+"""Sections drawn in the cluster figure unless --max-plots says otherwise."""
+
 HELP = "label the points and sections of a recording, a response file or a dataset"
 
 
@@ -34,7 +38,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", metavar="FILE", help="write the table (and point labels) as JSON")
     parser.add_argument("--plot", metavar="FILE", help="cluster figure (.png/.pdf/.svg)")
     parser.add_argument(
-        "--max-plots", type=int, default=6, metavar="N", help="sections in the figure (datasets)"
+        "--max-plots",
+        type=int,
+        default=MAX_PLOTS,
+        metavar="N",
+        help=f"sections in the --plot figure (datasets; default {MAX_PLOTS})",
     )
     g = parser.add_argument_group(
         "recordings",
@@ -141,6 +149,8 @@ def run(args: argparse.Namespace) -> int:
     check_outputs(args, csv=None, json=None, plot=FIGURE_SUFFIXES)
     if args.max_plots < 1:
         raise ValueError(f"--max-plots = {args.max_plots} is out of range; allowed >= 1")
+    if args.max_plots != MAX_PLOTS and not args.plot:
+        raise ValueError("--max-plots applies to --plot (the sections in the cluster figure)")
 
     import json
 

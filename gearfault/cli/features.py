@@ -103,6 +103,8 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("--track-mesh-phase replaces a tachometer; give --tach or it, not both")
     if not args.track_mesh_phase and (args.mesh_harmonic != 1 or args.half_band != 0.5):
         raise ValueError("--mesh-harmonic and --half-band apply to --track-mesh-phase")
+    if args.tach is None and args.pulses_per_rev != 1:
+        raise ValueError("--pulses-per-rev applies to --tach (the tachometer's pulses)")
     if not args.estimate_period:
         for flag, value in (("--min-period", args.min_period), ("--max-period", args.max_period)):
             if value is not None:

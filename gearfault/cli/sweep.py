@@ -229,6 +229,11 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--param: {exc}") from exc
     check_num(args.num)
     check_workers(args)
+    if args.continuation_transient is not None and args.continuation == "none":
+        raise ValueError(
+            "--continuation-transient applies to chained runs; give --continuation forward, "
+            "backward or both"
+        )
     scenario = scenario_from_args(args)
     changes = integration_changes(args)
     if changes:
