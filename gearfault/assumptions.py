@@ -400,6 +400,9 @@ LYAPUNOV_EXTENSION = _a(
     "that settles).  Decided runs are unchanged; the cost, for undecided runs only, is a tangent "
     "run over 4 and then 16 records, each from the record's start.",
 )
+LYAPUNOV_EXTENSIONS: tuple[int, ...] = (1, 4, 16, 64, 256)
+"""The values ``lyapunov_extension`` may take [records]: no extension, or one to four steps of
+4× (analyse_run and the recipe's ``[analysis]`` check against this one tuple)."""
 LABEL_FAULT_FLOOR = _a(
     "LABEL_FAULT_FLOOR",
     1.0e-3,

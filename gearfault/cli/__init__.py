@@ -103,7 +103,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous = signal.signal(signal.SIGTERM, _raise_terminated)
     try:
         return _main(argv)
-    except Terminated:  # arriving after the command's own handlers
+    except Terminated:  # during the command or after its own handlers
         print("gearfault: terminated", file=sys.stderr)
         return 143
     finally:
@@ -135,8 +135,7 @@ def _main(argv: Sequence[str] | None) -> int:
         print(f"gearfault: error: {msg}", file=sys.stderr)
         return 2
     except Terminated:
-        print("gearfault: terminated", file=sys.stderr)
-        return 143
+        raise  # main() reports it, also when it arrives after these handlers
     except KeyboardInterrupt:
         print("gearfault: interrupted", file=sys.stderr)
         return 130

@@ -88,7 +88,7 @@ EXTENSION_STEP = 4
 """Factor by which an undecided exponent's average is lengthened at each step (it halves the
 standard error)."""
 
-EXTENSIONS = (1, 4, 16, 64, 256)
+EXTENSIONS = A.LYAPUNOV_EXTENSIONS
 """Allowed ``lyapunov_extension`` values [records]: no extension, or one to four steps."""
 
 SCALE_SAMPLES_PER_MESH_PERIOD = 32

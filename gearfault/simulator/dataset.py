@@ -866,21 +866,19 @@ def _other_recipe(data: dict[str, Any], recipe: Recipe, opening: str) -> str:
             f"version's plan, scheme {PLAN_SCHEME})"
         )
     old = data.get("recipe")
+    theirs = f"{opening}sha256 {str(data.get('recipe_sha256'))[:12]}…"
     if not isinstance(old, dict) or not old:
-        return f"an unreadable recipe {opening}sha256 {str(data.get('recipe_sha256'))[:12]}…)"
+        return f"an unreadable recipe {theirs})"
+    ours = f"{recipe.sha256()[:12]}…"
     added, changed = _recipe_differences(old, recipe.to_dict())
     if added and not changed:
         return (
-            f"the same recipe under the defaults of an earlier gearfault {opening}sha256 "
-            f"{str(data.get('recipe_sha256'))[:12]}…, this version's {recipe.sha256()[:12]}…: "
-            f"settings added since: {', '.join(added)})"
+            f"the same recipe under the defaults of an earlier gearfault {theirs}, this "
+            f"version's {ours}: settings added since: {', '.join(added)})"
         )
     listed = ", ".join(changed[:5]) + (", …" if len(changed) > 5 else "")
     what = f"; it differs in {listed}" if changed else ""
-    return (
-        f"another recipe {opening}sha256 {str(data.get('recipe_sha256'))[:12]}…, this one's "
-        f"{recipe.sha256()[:12]}…{what})"
-    )
+    return f"another recipe {theirs}, this one's {ours}{what})"
 
 
 def _recipe_differences(

@@ -510,12 +510,11 @@ class AnalysisSettings:
                     "'auto'"
                 )
         _integer("[analysis].max_period", self.max_period, 1)
-        if self.lyapunov_extension not in (1, 4, 16, 64, 256) or isinstance(
-            self.lyapunov_extension, bool
-        ):
+        allowed = A.LYAPUNOV_EXTENSIONS
+        if self.lyapunov_extension not in allowed or isinstance(self.lyapunov_extension, bool):
             raise ValueError(
                 f"recipe [analysis].lyapunov_extension = {self.lyapunov_extension!r} is not "
-                "allowed; choose 1, 4, 16, 64 or 256 (records)"
+                f"allowed; choose {', '.join(map(str, allowed[:-1]))} or {allowed[-1]} (records)"
             )
         rel_tol = _real("[analysis].rel_tol", self.rel_tol)
         if not 0.0 < rel_tol < 1.0:
