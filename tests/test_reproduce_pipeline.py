@@ -347,3 +347,52 @@ def test_quick_calibration_picks_its_best_verified_candidate(tmp_path: Path) -> 
     assert baselines[1] == pytest.approx(0.5, abs=0.06)
     assert max(baselines) < chosen["scores"]["total"] - 0.3
     assert "| candidate |" in (tmp_path / "calibration.md").read_text(encoding="utf-8")
+
+
+def test_reuse_takes_a_saved_sweep_only_with_its_seed_and_analysis_settings(
+    quick_run: Path, tmp_path: Path
+) -> None:
+    """``reproduce --reuse`` loads a saved sweep only when it was made as it would be made
+    now: same grids and scenario, same root seed, and (sweeps) the same averaging extension
+    of the Lyapunov exponent; a file written before these were recorded is recomputed."""
+    import dataclasses
+
+    from gearfault.assumptions import LYAPUNOV_EXTENSION
+    from gearfault.reproduce.pipeline import (
+        ReproduceSettings,
+        _reusable_sweep,
+        _reusable_waterfall,
+        _scenario,
+        defaults_from_assumptions,
+    )
+    from gearfault.simulator.sweep import WaterfallResult
+
+    settings = ReproduceSettings.reduced()
+    defaults = defaults_from_assumptions()
+    depths = tuple(sorted(set(settings.crack_depths) | {0.0, settings.detail_depth}))
+    scen = _scenario(defaults, "backlash", settings.sweep_options)
+    values = settings.backlash_values
+    saved = quick_run / "fig08_backlash_bifurcation.npz"
+    assert _reusable_sweep(saved, values, depths, scen, 0) is not None
+    assert _reusable_sweep(saved, values, depths, scen, 1) is None
+    assert _reusable_sweep(saved, values[:-1], depths, scen, 0) is None
+
+    sweep = BifurcationResult.load(saved)
+    for change in ({"lyapunov_extension": int(LYAPUNOV_EXTENSION.value) * 4}, {"lyapunov": False}):
+        other = dataclasses.replace(sweep, settings_json=json.dumps({**sweep.settings, **change}))
+        path = other.save(tmp_path / "other.npz")
+        assert _reusable_sweep(path, values, depths, scen, 0) is None, change
+    before = {k: v for k, v in sweep.settings.items() if k != "lyapunov_extension"}
+    path = dataclasses.replace(sweep, settings_json=json.dumps(before)).save(tmp_path / "old.npz")
+    assert _reusable_sweep(path, values, depths, scen, 0) is None
+
+    wf_saved = quick_run / "fig07_waterfall.npz"
+    wf_scen = _scenario(defaults, "speed", settings.sweep_options)
+    wf_depths = (0.0, settings.detail_depth)
+    speeds = settings.waterfall_speeds
+    assert _reusable_waterfall(wf_saved, speeds, wf_depths, wf_scen, 0) is not None
+    assert _reusable_waterfall(wf_saved, speeds, wf_depths, wf_scen, 1) is None
+    old_wf = dataclasses.replace(WaterfallResult.load(wf_saved), settings_json="{}")
+    path = old_wf.save(tmp_path / "old_waterfall.npz")
+    assert WaterfallResult.load(path).settings == {}
+    assert _reusable_waterfall(path, speeds, wf_depths, wf_scen, 0) is None

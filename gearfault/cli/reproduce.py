@@ -37,7 +37,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--reuse",
         action="store_true",
-        help="load sweeps already in DIR (same grids and scenario) instead of recomputing them",
+        help=(
+            "load sweeps already in DIR (same grids, scenario, seed and analysis settings) "
+            "instead of recomputing them"
+        ),
     )
 
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -382,10 +382,21 @@ def _same_scenario(saved_json: str, scenario: Scenario) -> bool:
     return bool(json.loads(saved_json) == json.loads(json.dumps(scenario_to_dict(scenario))))
 
 
+def _same_seed(saved: Mapping[str, Any], seed: int) -> bool:
+    """Whether settings saved with a sweep or waterfall name the root seed ``seed``."""
+    root = np.random.SeedSequence(seed)
+    return bool(
+        saved.get("seed_entropy") == root.entropy
+        and list(saved.get("seed_spawn_key", [None])) == list(root.spawn_key)
+    )
+
+
 def _reusable_sweep(
-    path: Path, values: Sequence[float], depths: Sequence[float], scenario: Scenario
+    path: Path, values: Sequence[float], depths: Sequence[float], scenario: Scenario, seed: int
 ) -> Any:
-    """The sweep saved at ``path`` if it has these values, depths and base scenario."""
+    """The sweep saved at ``path`` if it has these values, depths, base scenario and seed, and
+    was analysed as a sweep is now (Lyapunov exponent and 0-1 test on, the current
+    averaging-extension length)."""
     from gearfault.simulator.sweep import BifurcationResult
 
     if not path.exists():
@@ -394,20 +405,26 @@ def _reusable_sweep(
         old = BifurcationResult.load(path)
     except (OSError, ValueError, KeyError):
         return None
+    saved = old.settings
     if (
         old.values.shape == (len(values),)
         and np.allclose(old.values, values, rtol=0, atol=0)
         and tuple(old.crack_depths) == tuple(depths)
         and _same_scenario(old.scenario_json, scenario)
+        and _same_seed(saved, seed)
+        and saved.get("lyapunov") is True
+        and saved.get("zero_one") is True
+        and saved.get("lyapunov_extension") == int(A.LYAPUNOV_EXTENSION.value)
     ):
         return old
     return None
 
 
 def _reusable_waterfall(
-    path: Path, speeds: Sequence[float], depths: Sequence[float], scenario: Scenario
+    path: Path, speeds: Sequence[float], depths: Sequence[float], scenario: Scenario, seed: int
 ) -> Any:
-    """The waterfall saved at ``path`` if it has these speeds, depths and base scenario."""
+    """The waterfall saved at ``path`` if it has these speeds, depths, base scenario and
+    seed."""
     from gearfault.simulator.sweep import WaterfallResult
 
     if not path.exists():
@@ -421,6 +438,7 @@ def _reusable_waterfall(
         and np.allclose(old.speeds, speeds, rtol=0, atol=0)
         and tuple(old.crack_depths) == tuple(depths)
         and _same_scenario(old.scenario_json, scenario)
+        and _same_seed(old.settings, seed)
     ):
         return old
     return None
@@ -484,8 +502,9 @@ def reproduce(
         Receives one line per stage (e.g. ``print``).
     reuse : bool
         Load a sweep or waterfall file already in ``out_dir`` instead of recomputing it when
-        its values, crack depths and base scenario are the ones asked for (to rebuild the
-        figures and the scorecard after an interruption or a change of the evaluation).
+        its values, crack depths, base scenario and seed are the ones asked for and (sweeps)
+        its runs were analysed with the current settings (to rebuild the figures and the
+        scorecard after an interruption or a change of the evaluation).
 
     Returns
     -------
@@ -557,7 +576,7 @@ def reproduce(
     for sweep_name, values, fig, stem, marks in plan:
         t1 = time.perf_counter()
         scen = _scenario(defaults, sweep_name, settings.sweep_options)
-        result = _reusable_sweep(out / f"{stem}.npz", values, depths, scen) if reuse else None
+        result = _reusable_sweep(out / f"{stem}.npz", values, depths, scen, seed) if reuse else None
         if result is None:
             result = bifurcation_sweep(
                 sweep_name,
@@ -595,7 +614,7 @@ def reproduce(
     wf_scen = _scenario(defaults, "speed", settings.sweep_options)
     wf = (
         _reusable_waterfall(
-            out / "fig07_waterfall.npz", settings.waterfall_speeds, wf_depths, wf_scen
+            out / "fig07_waterfall.npz", settings.waterfall_speeds, wf_depths, wf_scen, seed
         )
         if reuse
         else None

@@ -42,6 +42,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from gearfault import assumptions as A
 from gearfault.fileio import atomic_path
 from gearfault.params import (
     Crack,
@@ -918,6 +919,7 @@ def bifurcation_sweep(
         "seed_entropy": root.entropy,
         "seed_spawn_key": list(root.spawn_key),
         "lyapunov": lyapunov,
+        "lyapunov_extension": int(A.LYAPUNOV_EXTENSION.value),
         "zero_one": zero_one,
         "keep_states": bool(keep_states),
         "continuation_transient_revolutions": chained_options.transient_revolutions,
@@ -1010,6 +1012,9 @@ class WaterfallResult:
         z₁ (f_m = z₁ Ω / 2π).
     scenario_json : str
         The base scenario as JSON.
+    settings_json : str
+        The waterfall's settings (seed) as JSON; ``"{}"`` in files written before it was
+        recorded.
     """
 
     speeds: FloatArray
@@ -1024,6 +1029,13 @@ class WaterfallResult:
     natural_frequencies: FloatArray
     pinion_teeth: int
     scenario_json: str = field(repr=False)
+    settings_json: str = field(default="{}", repr=False)
+
+    @property
+    def settings(self) -> dict[str, Any]:
+        """Decoded ``settings_json``."""
+        out: dict[str, Any] = json.loads(self.settings_json)
+        return out
 
     def frequencies(self, speed_index: int) -> FloatArray:
         """Frequency of every bin at speed ``speed_index`` [Hz]."""
@@ -1115,6 +1127,7 @@ class WaterfallResult:
             "failures": list(self.failures),
             "pinion_teeth": self.pinion_teeth,
             "scenario": json.loads(self.scenario_json),
+            "settings": json.loads(self.settings_json),
         }
         with atomic_path(dest) as tmp:
             np.savez_compressed(
@@ -1149,6 +1162,7 @@ class WaterfallResult:
                 natural_frequencies=np.array(data["natural_frequencies"]),
                 pinion_teeth=int(meta["pinion_teeth"]),
                 scenario_json=json.dumps(meta["scenario"], allow_nan=True),
+                settings_json=json.dumps(meta.get("settings", {}), allow_nan=True),
             )
 
 
@@ -1332,4 +1346,7 @@ def waterfall(
         natural_frequencies=model.natural_frequencies(),
         pinion_teeth=z1,
         scenario_json=_scenario_json(scenario),
+        settings_json=json.dumps(
+            {"seed_entropy": root.entropy, "seed_spawn_key": list(root.spawn_key)}, default=str
+        ),
     )
