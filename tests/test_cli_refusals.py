@@ -20,6 +20,7 @@ import gearfault.parallel as parallel
 from gearfault.cli import main
 from gearfault.diagnosis.modelfile import load_model
 from gearfault.fileio import atomic_write_text
+from gearfault.simulator import dataset as D
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "models" / "reference-dbscan.json"
@@ -445,6 +446,7 @@ def test_the_training_runs_under_another_recipe_name_are_still_in_sample(tmp_pat
     shutil.copytree(ROOT / "datasets" / "reference", renamed)
     manifest = json.loads((renamed / "manifest.json").read_text())
     manifest["name"], manifest["recipe_sha256"] = "renamed", "0" * 64
+    manifest[D.SEAL] = D.manifest_seal(manifest)  # passed off as another set, resealed
     (renamed / "manifest.json").write_text(json.dumps(manifest))
     code = main(["train", "--data", str(ROOT / "datasets" / "reference"), "--method", "dbscan",
                  "--out", str(tmp_path / "m"), "--heldout", str(renamed)])  # fmt: skip

@@ -464,6 +464,36 @@ def test_damaged_parts_are_reported_by_name(
             D.load_dataset(copy, verify=False)
 
 
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [("seed", 12345), ("thresholds", {"chaos_lyapunov": 0.5}), ("sensor", {"unit": "g"})],
+)
+def test_an_edited_manifest_is_refused(
+    tiny: tuple[Path, D.Dataset], tmp_path: Path, field: str, value: object
+) -> None:
+    """The parts' checksums cannot show an edit of the manifest itself (seed, thresholds,
+    sensor); its own checksum does, whatever the file's layout."""
+    _, ds = tiny
+    copy = tmp_path / "copy"
+    shutil.copytree(ds.path, copy)
+    path = copy / D.MANIFEST
+    manifest = json.loads(path.read_text(encoding="utf-8"))
+    assert manifest[D.SEAL] == D.manifest_seal(manifest)
+    # another layout of the same content is the same manifest
+    path.write_text(json.dumps(manifest, indent=4, sort_keys=True), encoding="utf-8")
+    assert D.load_dataset(copy).manifest[field] == ds.manifest[field]
+    edited = {**manifest, field: value}
+    path.write_text(json.dumps(edited, indent=1), encoding="utf-8")
+    with pytest.raises(D.DatasetCorrupted, match=r"manifest\.json: edited after it was written"):
+        D.load_dataset(copy)
+    with pytest.raises(D.DatasetCorrupted, match="edited after it was written"):
+        D.load_dataset(copy, verify=False)
+    # a set written before manifests carried their own checksum still loads
+    del edited[D.SEAL]
+    path.write_text(json.dumps(edited, indent=1), encoding="utf-8")
+    assert D.load_dataset(copy).manifest[field] == value
+
+
 def test_readable_by_pandas_pyarrow_dask_and_numpy(tiny: tuple[Path, D.Dataset]) -> None:
     dd = pytest.importorskip("dask.dataframe")
     _, ds = tiny

@@ -1128,9 +1128,29 @@ def _write_manifest(root: Path, recipe: Recipe, records: Sequence[dict[str, Any]
         },
         "files": dict(sorted(files.items())),
     }
+    manifest[SEAL] = manifest_seal(manifest)
     atomic_write_text(
         root / MANIFEST, json.dumps(manifest, indent=1, allow_nan=True, sort_keys=False) + "\n"
     )
+
+
+SEAL = "manifest_sha256"
+"""Manifest field holding the manifest's own checksum (:func:`manifest_seal`)."""
+
+
+def manifest_seal(manifest: dict[str, Any]) -> str:
+    """sha256 of a manifest's content without its own ``manifest_sha256`` field.
+
+    Computed over the canonical JSON (sorted keys, no whitespace), so it does not depend on the
+    file's layout. It catches a manifest edited after it was written (a changed seed,
+    threshold or sensor that the parts' checksums cannot show); it is a checksum, not a
+    signature: whoever edits the file can also reseal it.
+    """
+    import hashlib
+
+    body = {k: v for k, v in manifest.items() if k != SEAL}
+    text = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -1166,6 +1186,14 @@ def _read_manifest(root: Path) -> dict[str, Any]:
         raise DatasetCorrupted(
             root,
             [f"{MANIFEST}: n_chunks = {manifest['n_chunks']}, n_runs = {manifest['n_runs']}"],
+        )
+    if SEAL in manifest and manifest[SEAL] != manifest_seal(manifest):
+        raise DatasetCorrupted(
+            root,
+            [
+                f"{MANIFEST}: edited after it was written (its {SEAL} does not match its "
+                "content); restore the file or generate the set again"
+            ],
         )
     return manifest
 
@@ -1363,7 +1391,12 @@ def dataset_summary(ds: Dataset) -> str:
         f"runs {len(runs)}  (ok {len(ok)}, failed {len(runs) - len(ok)})  in {m['n_chunks']} "
         f"chunks; points {len(pts)}; sensor {m['sensor']['quantity']} of "
         f"{m['sensor']['coordinate']} [{m['sensor']['unit']}]",
-        "checksums: all files match the manifest",
+        "checksums: all files match the manifest"
+        + (
+            ", and the manifest its own checksum"
+            if SEAL in m
+            else " (the manifest has no checksum of its own: written by an earlier gearfault)"
+        ),
     ]
     if "numerics" in m:  # sets written before it was recorded lack it
         lines.append("computed with: " + ", ".join(f"{k} {v}" for k, v in m["numerics"].items()))
