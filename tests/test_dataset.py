@@ -365,6 +365,38 @@ def test_resume_keeps_finished_chunks_and_recomputes_partial_ones(
     assert third.computed_chunks == () and third.reused_chunks == (0, 1)
 
 
+def test_a_set_killed_before_its_manifest_is_finished_by_the_next_call(
+    tiny: tuple[Path, D.Dataset],
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """Every chunk finished, the manifest not yet written (a kill between the two): the next
+    call computes nothing, writes the manifest and says so; it used to print "complete;
+    nothing to do" as for a set that was already finished."""
+    base, ds = tiny
+    out = tmp_path / "nomanifest"
+
+    def killed(*_args: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(D, "_write_manifest", killed)
+    with pytest.raises(KeyboardInterrupt):
+        D.generate_dataset(base / "tiny.toml", out, backend="sequential", progress=False)
+    monkeypatch.undo()
+    assert not (out / D.MANIFEST).exists()
+    args = ["dataset", "generate", "--recipe", str(base / "tiny.toml"), "--out", str(out)]
+    assert main([*args, "--backend", "sequential", "--quiet"]) == 0
+    text = capsys.readouterr().out
+    assert "0 runs in 0 chunks computed" in text and "2 finished chunks kept" in text
+    assert file_bytes(out) == file_bytes(ds.path)
+    assert main([*args, "--backend", "sequential", "--quiet"]) == 0
+    again = capsys.readouterr().out
+    assert "complete (" in again and "nothing to do" in again
+    report = D.generate_dataset(base / "tiny.toml", out, backend="sequential", progress=False)
+    assert not report.manifest_written and report.reused_chunks == (0, 1)
+
+
 def test_a_set_begun_under_the_old_plan_scheme_is_not_resumed(tmp_path: Path) -> None:
     """Plan scheme 2 draws other runs from the same text of a Sobol' recipe; a set (finished or
     not) made under scheme 1 carries the scheme-1 digest (the recipe's JSON alone) and must be

@@ -102,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
     except D.DatasetGenerationError as exc:
         print(f"gearfault: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 1
-    if not report.computed_chunks:
+    if not report.computed_chunks and not report.manifest_written:
         print(
             f"{report.path}: complete ({report.n_runs} runs, {report.n_chunks} chunks); "
             "nothing to do"

@@ -837,6 +837,9 @@ class GenerationReport:
         Wall-clock time of the call [s].
     computed_runs : int
         Runs in the chunks computed by this call.
+    manifest_written : bool
+        Whether this call wrote the manifest (finished the set); False when the set was
+        already finished or is still unfinished.
     """
 
     path: Path
@@ -847,6 +850,7 @@ class GenerationReport:
     failed_runs: int
     seconds: float
     computed_runs: int = 0
+    manifest_written: bool = False
 
     @property
     def runs_per_second(self) -> float:
@@ -1035,7 +1039,8 @@ def generate_dataset(
     records = [_chunk_done(root, c, sha) for c in range(n_chunks)]
     computed_runs = sum(len(r["run_ids"]) for r in (records[c] for c in pending) if r is not None)
     failed = sum(len(r["failed"]) for r in records if r is not None)
-    if all(r is not None for r in records):
+    finished = all(r is not None for r in records)
+    if finished:
         _write_manifest(root, recipe, [r for r in records if r is not None])
         shutil.rmtree(root / PROGRESS, ignore_errors=True)
     return GenerationReport(
@@ -1047,6 +1052,7 @@ def generate_dataset(
         failed,
         time.perf_counter() - start,
         computed_runs,
+        finished,
     )
 
 
