@@ -294,8 +294,24 @@ def test_an_output_never_overwrites_an_input(tmp_path, capsys):
     capsys.readouterr()
     before = response.read_bytes()
     code = main(["diagnose", str(response), "--model", str(MODEL), "--csv", str(response)])
-    assert "would overwrite the input itself" in _one_line_error(capsys, code)
+    assert "--csv" in (line := _one_line_error(capsys, code)) and line.endswith("must end in .csv")
     assert response.read_bytes() == before
+    # a recording's features written over the recording (exit 0 before session 21)
+    rec = _recording(tmp_path / "rec.csv")
+    before = rec.read_bytes()
+    code = main(["features", str(rec), "--rpm", "1200", "--teeth", "20", "--out", str(rec)])
+    assert "would overwrite the input itself" in _one_line_error(capsys, code)
+    assert rec.read_bytes() == before
+    # a model named after a training recording: MODEL.npz would replace rec.npz
+    npz = tmp_path / "rec.npz"
+    np.savez(npz, a1=np.loadtxt(rec, delimiter=",", skiprows=1)[:, 1], fs=8000.0)
+    before = npz.read_bytes()
+    code = main(["train", "--recordings", str(npz), str(rec), "--method", "dbscan", "--rpm",
+                 "1200", "--teeth", "20", "--out", str(tmp_path / "rec")])  # fmt: skip
+    assert _one_line_error(capsys, code).endswith(
+        f"--out '{tmp_path / 'rec'} (writes {npz})' would overwrite the input itself"
+    )
+    assert npz.read_bytes() == before and not (tmp_path / "rec.json").exists()
     data = ROOT / "datasets" / "heldout_depth"
     code = main(["evaluate", "--model", str(MODEL), "--data", str(data),
                  "--json", str(data / "scores.json")])  # fmt: skip
@@ -491,17 +507,16 @@ def test_noise_free_twins_shared_by_two_sets_are_noted_not_refused(tmp_path, cap
 
 
 def test_two_outputs_naming_one_file_are_refused_before_any_work(tmp_path, capsys):
-    same = tmp_path / "same.out"
-    alias = tmp_path / "." / "same.out"
-    data = ROOT / "datasets" / "heldout_operating"
-    code = main(["diagnose", str(data), "--model", str(MODEL), "--csv", str(same), "--json",
-                 str(alias)])  # fmt: skip
+    same = tmp_path / "same.png"
+    alias = tmp_path / "." / "same.png"
+    code = main(["stiffness", "--out", str(tmp_path / "k.csv"), "--plot", str(same),
+                 "--figure5", str(alias)])  # fmt: skip
     line = _one_line_error(capsys, code)
     assert line == (
-        f"gearfault: error: --csv and --json name the same file "
-        f"{str(tmp_path / '.' / 'same.out')!r}; give each its own"
+        f"gearfault: error: --plot and --figure5 name the same file "
+        f"{str(tmp_path / '.' / 'same.png')!r}; give each its own"
     )
-    assert not same.exists()
+    assert not same.exists() and not (tmp_path / "k.csv").exists()
 
 
 def test_a_recording_given_twice_to_train_is_refused(tmp_path, capsys):
@@ -533,3 +548,39 @@ def test_two_outputs_may_share_a_device(tmp_path, capsys):
                  "/dev/null"])  # fmt: skip
     assert code == 0, capsys.readouterr().err
     assert "faulty" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("argv", "flag", "allowed"),
+    [
+        (["stiffness", "--out", "k.json"], "--out", ".csv"),
+        (["features", "REC", "--rpm", "1200", "--teeth", "20", "--out", "f.json"], "--out", ".csv"),
+        (["diagnose", "REC", "--model", "MODEL", "--csv", "d.json"], "--csv", ".csv"),
+        (["diagnose", "REC", "--model", "MODEL", "--json", "d.csv"], "--json", ".json"),
+        (["evaluate", "--model", "MODEL", "--data", "REC", "--json", "e.csv"], "--json", ".json"),
+    ],
+)
+def test_an_output_whose_suffix_misnames_its_format_is_refused(
+    tmp_path, capsys, argv, flag, allowed
+):
+    """Each of these wrote its one format under any name (a CSV called k.json) before."""
+    rec = _recording(tmp_path / "r.csv")
+    argv = [str(rec) if a == "REC" else str(MODEL) if a == "MODEL" else a for a in argv]
+    argv = [str(tmp_path / a) if a.endswith((".json", ".csv")) and "/" not in a else a
+            for a in argv]  # fmt: skip
+    code = main(argv)
+    out = tmp_path / argv[argv.index(flag) + 1]
+    assert _one_line_error(capsys, code) == (
+        f"gearfault: error: {flag} {str(out)!r}: must end in {allowed}"
+    )
+    assert not out.exists()
+
+
+def test_a_model_name_with_an_upper_case_suffix_names_the_model(tmp_path, capsys):
+    """``--out m.JSON`` wrote m.JSON.json + m.JSON.npz; the suffix is now matched without
+    regard to case, as the format checks do."""
+    from gearfault.diagnosis.modelfile import model_paths
+
+    assert model_paths(tmp_path / "m.JSON") == (tmp_path / "m.json", tmp_path / "m.npz")
+    assert model_paths(tmp_path / "m.Npz") == (tmp_path / "m.json", tmp_path / "m.npz")
+    assert model_paths(tmp_path / "m.v2") == (tmp_path / "m.v2.json", tmp_path / "m.v2.npz")

@@ -13,7 +13,7 @@ import dataclasses
 import math
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -115,9 +115,10 @@ def checked_output_file(
         raise ValueError(f"{flag} '': give a file name")
     if out.is_dir():
         raise ValueError(f"{flag} {str(path)!r}: is a directory, not a file name")
-    if suffixes is not None and out.suffix.lower() not in suffixes:
+    device = out.exists() and not out.is_file()  # /dev/null, a pipe: written into, not replaced
+    if suffixes is not None and not device and out.suffix.lower() not in suffixes:
         raise ValueError(f"{flag} {str(path)!r}: must end in {', '.join(suffixes)}")
-    if out.exists() and not out.is_file():  # /dev/null, a pipe: written into, not replaced
+    if device:
         if not os.access(out, os.W_OK):
             raise ValueError(f"{flag} {str(path)!r}: cannot be written to")
         return out
@@ -156,24 +157,36 @@ def check_outputs(args: argparse.Namespace, **suffixes: tuple[str, ...] | None) 
 
 
 def refuse_overwriting_inputs(
-    args: argparse.Namespace, flags: tuple[str, ...], inputs: list[str | Path]
+    args: argparse.Namespace, flags: tuple[str, ...], inputs: Sequence[str | Path | None]
 ) -> None:
     """Refuse an output option (``args`` attribute names ``flags``) that is one of the
-    ``inputs`` or lies inside an input directory: writing it would destroy what was read."""
+    ``inputs`` or lies inside an input directory: writing it would destroy what was read.
+    ``None`` inputs (options not given) are skipped."""
     for flag in flags:
         value = getattr(args, flag, None)
-        if value is None:
+        if value is not None:
+            refuse_overwriting(f"--{flag}", value, inputs)
+
+
+def refuse_overwriting(
+    flag: str, output: str | Path, inputs: Sequence[str | Path | None], shown: str | None = None
+) -> None:
+    """Refuse the output file ``output`` of option ``flag`` when it is one of the ``inputs`` or
+    lies inside an input directory. ``shown`` is the value as the user gave it (default
+    ``output``)."""
+    value = str(output) if shown is None else shown
+    out = Path(output).resolve()
+    for given in inputs:
+        if given is None:
             continue
-        out = Path(value).resolve()
-        for given in inputs:
-            inp = Path(given).resolve()
-            if out == inp:
-                raise ValueError(f"--{flag} {str(value)!r} would overwrite the input itself")
-            if inp.is_dir() and inp in out.parents:
-                raise ValueError(
-                    f"--{flag} {str(value)!r} lies inside the input directory {str(given)!r}; "
-                    "write results elsewhere (the input's files and checksums stay as read)"
-                )
+        inp = Path(given).resolve()
+        if out == inp:
+            raise ValueError(f"{flag} {value!r} would overwrite the input itself")
+        if inp.is_dir() and inp in out.parents:
+            raise ValueError(
+                f"{flag} {value!r} lies inside the input directory {str(given)!r}; "
+                "write results elsewhere (the input's files and checksums stay as read)"
+            )
 
 
 def add_config_argument(parser: argparse.ArgumentParser) -> None:

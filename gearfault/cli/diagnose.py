@@ -146,7 +146,7 @@ def recording_options_for(
 
 def run(args: argparse.Namespace) -> int:
     """Diagnose and report."""
-    check_outputs(args, csv=None, json=None, plot=FIGURE_SUFFIXES)
+    check_outputs(args, csv=(".csv",), json=(".json",), plot=FIGURE_SUFFIXES)
     if args.max_plots < 1:
         raise ValueError(f"--max-plots = {args.max_plots} is out of range; allowed >= 1")
     if args.max_plots != MAX_PLOTS and not args.plot:

@@ -51,7 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Evaluate and print the Markdown report."""
-    check_outputs(args, json=None)
+    check_outputs(args, json=(".json",))
 
     import json
     import sys

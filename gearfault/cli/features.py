@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from gearfault.cli.common import check_outputs
+from gearfault.cli.common import check_outputs, refuse_overwriting_inputs
 
 NAME = "features"
 HELP = "condition indicators (TSA, FM4, NA4, sidebands, …) of a recording, per window"
@@ -84,7 +84,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Compute the windows' indicators and write them to ``--out``."""
-    check_outputs(args, out=None)
+    check_outputs(args, out=(".csv",))
+    refuse_overwriting_inputs(args, ("out",), [args.signal])
 
     import csv
 

@@ -11,6 +11,7 @@ from gearfault.cli.common import (
     add_crack_arguments,
     add_operating_arguments,
     check_outputs,
+    refuse_overwriting_inputs,
     scenario_from_args,
 )
 
@@ -71,6 +72,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     check_outputs(args, out=(".npz",), plot=FIGURE_SUFFIXES)
+    refuse_overwriting_inputs(args, ("out", "plot"), [args.config, args.stiffness_csv])
 
     import dataclasses
 

@@ -9,6 +9,7 @@ from gearfault.cli.common import (
     add_config_argument,
     add_crack_arguments,
     check_outputs,
+    refuse_overwriting_inputs,
     scenario_from_args,
 )
 
@@ -43,7 +44,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    check_outputs(args, out=None, plot=FIGURE_SUFFIXES, figure5=FIGURE_SUFFIXES)
+    check_outputs(args, out=(".csv",), plot=FIGURE_SUFFIXES, figure5=FIGURE_SUFFIXES)
+    refuse_overwriting_inputs(args, ("out", "plot", "figure5"), [args.config])
 
     import dataclasses
     import math

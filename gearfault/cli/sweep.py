@@ -20,6 +20,7 @@ from gearfault.cli.common import (
     check_outputs,
     checked_output_dir,
     checked_output_file,
+    refuse_overwriting_inputs,
     scenario_from_args,
     user_to_si,
 )
@@ -214,6 +215,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     check_outputs(args, plot=FIGURE_SUFFIXES)
+    refuse_overwriting_inputs(args, ("out", "plot"), [args.config])
 
     import dataclasses
     import time

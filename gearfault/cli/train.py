@@ -125,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from gearfault import __version__
-    from gearfault.cli.common import checked_output_file
+    from gearfault.cli.common import checked_output_file, refuse_overwriting
     from gearfault.diagnosis.modelfile import check_section_input, model_paths, save_model
 
     if not str(args.out) or str(args.out).endswith(("/", "\\")) or Path(args.out).is_dir():
@@ -133,8 +133,10 @@ def run(args: argparse.Namespace) -> int:
             f"--out {str(args.out)!r}: give a model name (MODEL writes MODEL.json + MODEL.npz), "
             "not a directory"
         )
+    inputs = [*(args.recordings or ()), args.data, *args.heldout]
     for path in model_paths(args.out):  # both files, before the fit: never one without the other
         checked_output_file(str(path), "--out")
+        refuse_overwriting("--out", path, inputs, shown=f"{args.out} (writes {path})")
     if args.recordings is not None:
         for flag, given in (
             ("--section", args.section != "mesh"),

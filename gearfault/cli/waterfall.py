@@ -12,6 +12,7 @@ from gearfault.cli.common import (
     check_outputs,
     checked_output_dir,
     checked_output_file,
+    refuse_overwriting_inputs,
     scenario_from_args,
     user_to_si,
 )
@@ -73,6 +74,7 @@ WATERFALL_SAMPLES_PER_MESH_PERIOD = 16
 
 def run(args: argparse.Namespace) -> int:
     check_outputs(args, plot=FIGURE_SUFFIXES)
+    refuse_overwriting_inputs(args, ("out", "plot"), [args.config])
 
     import dataclasses
     import math

@@ -158,7 +158,7 @@ def check_section_input(
 def model_paths(path: str | Path) -> tuple[Path, Path]:
     """``(NAME.json, NAME.npz)`` for ``NAME``, ``NAME.json`` or ``NAME.npz``."""
     p = Path(path)
-    if p.suffix in (".json", ".npz"):
+    if p.suffix.lower() in (".json", ".npz"):
         p = p.with_suffix("")
     return p.with_name(p.name + ".json"), p.with_name(p.name + ".npz")
 
