@@ -584,3 +584,55 @@ def test_a_model_name_with_an_upper_case_suffix_names_the_model(tmp_path, capsys
     assert model_paths(tmp_path / "m.JSON") == (tmp_path / "m.json", tmp_path / "m.npz")
     assert model_paths(tmp_path / "m.Npz") == (tmp_path / "m.json", tmp_path / "m.npz")
     assert model_paths(tmp_path / "m.v2") == (tmp_path / "m.v2.json", tmp_path / "m.v2.npz")
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["config", "--out", "a.toml", "--crack-tooth", "3"],
+         "--crack-tooth describes the crack, but the crack depth is 0"),
+        (["stiffness", "--out", "k.csv", "--crack-angle", "30", "--crack-tooth", "4"],
+         "--crack-angle/--crack-tooth describe the crack, but the crack depth is 0"),
+        (["stiffness", "--out", "k.csv", "--healthy-root-segment"],
+         "--healthy-root-segment describes the crack, but the crack depth is 0"),
+        (["simulate", "--out", "r.npz", "--crack-gear", "gear"],
+         "--crack-gear describes the crack, but the crack depth is 0"),
+        (["sweep", "--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "2", "--out",
+          "s", "--crack-angle", "30"],
+         "--crack-angle describes the crack, but every curve is uncracked (--crack-depths 0)"),
+        (["waterfall", "--from", "9000", "--to", "10000", "--num", "2", "--out", "w",
+          "--crack-depths", "0", "--crack-tooth", "5"],
+         "--crack-tooth describes the crack, but every curve is uncracked (--crack-depths 0)"),
+        (["sweep", "--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "2", "--out",
+          "s", "--backend", "sequential", "--workers", "4"],
+         "--workers 4 does nothing with --backend sequential"),
+        (["waterfall", "--from", "9000", "--to", "10000", "--num", "2", "--out", "w",
+          "--backend", "dask", "--scheduler", "tcp://127.0.0.1:1", "--workers", "3"],
+         "--workers 3 does nothing with --scheduler"),
+        (["reproduce", "--out", "rp", "--calibrate", "--reuse"],
+         "--reuse loads the figures' saved sweeps; --calibrate computes"),
+    ],
+)  # fmt: skip
+def test_an_option_that_would_do_nothing_is_refused(tmp_path, capsys, monkeypatch, argv, message):
+    """Each of these was accepted with exit 0 and changed nothing (a helper's audit)."""
+    monkeypatch.chdir(tmp_path)
+    assert message in _one_line_error(capsys, main(argv))
+    assert list(tmp_path.iterdir()) == []  # refused before anything was written
+
+
+def test_a_config_crack_that_a_sweep_would_drop_is_refused(tmp_path, capsys, monkeypatch):
+    """sweep and waterfall take their curves' depths from --crack-depths; a crack depth in
+    --config was silently dropped (the sweep ran healthy only and said so)."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["config", "--out", "cr.toml", "--crack-depth", "3e-3"]) == 0
+    capsys.readouterr()
+    sweep = ["sweep", "--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "2",
+             "--config", "cr.toml", "--out", "s"]  # fmt: skip
+    for argv in (sweep, ["waterfall", "--from", "9000", "--to", "10000", "--num", "2",
+                         "--config", "cr.toml", "--out", "w"]):  # fmt: skip
+        assert _one_line_error(capsys, main(argv)) == (
+            f"gearfault: error: --config cr.toml: its crack depth 0.003 m is not used by "
+            f"{argv[0]}, whose curves take their depths from --crack-depths: give them there "
+            "(e.g. --crack-depths 0,0.003)"
+        )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cr.toml"]

@@ -629,7 +629,7 @@ def test_cli_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[s
     good = tiny_recipe_file(tmp_path)
     generate = ["dataset", "generate", "--recipe", str(good), "--out", str(out)]
     assert one_line_error([*generate, "--workers", "0"]) == (
-        "--workers 0 is out of range; allowed whole numbers >= 1"
+        "--workers = 0 is out of range; allowed >= 1"
     )
     assert one_line_error([*generate, "--backend", "sequential", "--scheduler", "tcp://x:1"]) == (
         "--scheduler 'tcp://x:1' needs --backend dask, got --backend sequential"

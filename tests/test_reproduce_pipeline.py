@@ -237,7 +237,9 @@ def test_bad_worker_count_is_a_one_line_error(
     assert main(["reproduce", "--out", str(out), "--workers", workers]) == 2
     err = capsys.readouterr().err
     assert "Traceback" not in err
-    assert err.splitlines() == [f"gearfault: error: --workers = {workers} must be >= 1"]
+    assert err.splitlines() == [
+        f"gearfault: error: --workers = {workers} is out of range; allowed >= 1"
+    ]
     assert not out.exists()  # refused before anything was written
 
 

@@ -205,6 +205,60 @@ def add_crack_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--crack-tooth", type=int, metavar="N", help="cracked tooth index (default 0)")
 
 
+def check_workers(args: argparse.Namespace) -> None:
+    """Refuse execution options that cannot work or would do nothing, with the flag's name:
+    ``--workers`` below 1, above 1 with ``--backend sequential`` (one process), or with a
+    ``--scheduler`` (whose workers are set where it was started); ``--scheduler`` without
+    ``--backend dask``."""
+    workers = getattr(args, "workers", None)
+    backend = getattr(args, "backend", None)
+    scheduler = getattr(args, "scheduler", None)
+    if workers is not None and workers < 1:
+        raise ValueError(f"--workers = {workers} is out of range; allowed >= 1")
+    if scheduler and backend != "dask":
+        raise ValueError(f"--scheduler {scheduler!r} needs --backend dask, got --backend {backend}")
+    if workers is not None and workers > 1 and backend == "sequential":
+        raise ValueError(
+            f"--workers {workers} does nothing with --backend sequential (every run in this "
+            "one process): drop it, or choose --backend loky or dask"
+        )
+    if workers is not None and scheduler:
+        raise ValueError(
+            f"--workers {workers} does nothing with --scheduler: the cluster's workers are set "
+            "where it was started"
+        )
+
+
+NO_DEPTH = "the crack depth is 0 (no --crack-depth, and none in --config): give --crack-depth"
+"""Why a single run is uncracked (for :func:`refuse_idle_crack_flags`)."""
+
+
+def refuse_idle_crack_flags(args: argparse.Namespace, cracked: bool, why: str) -> None:
+    """Refuse ``--crack-angle``/``--crack-gear``/``--crack-tooth`` when no run is cracked:
+    they describe a crack and did nothing without one. ``why`` says why no run is cracked and
+    how to give a depth."""
+    given = [
+        "--" + name.replace("_", "-")
+        for name in ("crack_angle", "crack_gear", "crack_tooth")
+        if getattr(args, name, None) is not None
+    ]
+    if given and not cracked:
+        verb = "describes" if len(given) == 1 else "describe"
+        raise ValueError(f"{'/'.join(given)} {verb} the crack, but {why}")
+
+
+def refuse_unused_config_crack(args: argparse.Namespace, scenario: Scenario, command: str) -> None:
+    """Refuse a ``--config`` crack depth that ``command`` (sweep, waterfall: depths from
+    ``--crack-depths``) would silently drop."""
+    crack = scenario.crack
+    if crack is not None and crack.depth > 0 and getattr(args, "crack_depths", None) is None:
+        raise ValueError(
+            f"--config {args.config}: its crack depth {crack.depth:g} m is not used by {command}, "
+            f"whose curves take their depths from --crack-depths: give them there (e.g. "
+            f"--crack-depths 0,{crack.depth:g})"
+        )
+
+
 def add_operating_arguments(parser: argparse.ArgumentParser) -> None:
     """Operating-point flags in user units."""
     g = parser.add_argument_group("operating point")

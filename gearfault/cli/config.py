@@ -5,10 +5,12 @@ from __future__ import annotations
 import argparse
 
 from gearfault.cli.common import (
+    NO_DEPTH,
     add_config_argument,
     add_crack_arguments,
     add_operating_arguments,
     check_outputs,
+    refuse_idle_crack_flags,
     scenario_from_args,
 )
 
@@ -29,6 +31,8 @@ def run(args: argparse.Namespace) -> int:
     from gearfault.config import dump_config
 
     scenario = scenario_from_args(args)
+    cracked = scenario.crack is not None and scenario.crack.depth > 0
+    refuse_idle_crack_flags(args, cracked, NO_DEPTH)
     dump_config(scenario, args.out)
     print(f"wrote {args.out}")
     return 0

@@ -14,6 +14,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from gearfault.cli.common import check_workers
+
 NAME = "dataset"
 HELP = "generate a labelled synthetic dataset from a recipe (resumable), or describe one"
 
@@ -60,12 +62,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     plan.add_argument("--recipe", required=True, metavar="FILE", help="recipe (.toml)")
 
 
-def _positive_workers(value: int | None) -> int | None:
-    if value is not None and value < 1:
-        raise ValueError(f"--workers {value} is out of range; allowed whole numbers >= 1")
-    return value
-
-
 def run(args: argparse.Namespace) -> int:
     from gearfault.simulator import dataset as D
     from gearfault.simulator.recipe import load_recipe
@@ -85,16 +81,13 @@ def run(args: argparse.Namespace) -> int:
         ds = D.load_dataset(args.directory, verify=True)
         print(D.dataset_summary(ds))
         return 0
-    if args.scheduler and args.backend != "dask":
-        raise ValueError(
-            f"--scheduler {args.scheduler!r} needs --backend dask, got --backend {args.backend}"
-        )
+    check_workers(args)
     recipe = load_recipe(args.recipe)
     try:
         report = D.generate_dataset(
             recipe,
             args.out,
-            workers=_positive_workers(args.workers),
+            workers=args.workers,
             backend=args.backend,
             scheduler=args.scheduler,
             progress=not args.quiet,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from gearfault.cli.common import checked_output_dir
+from gearfault.cli.common import check_workers, checked_output_dir
 
 NAME = "reproduce"
 HELP = (
@@ -45,8 +45,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers = {args.workers} must be >= 1")
+    check_workers(args)
+    if args.reuse and args.calibrate:
+        raise ValueError(
+            "--reuse loads the figures' saved sweeps; --calibrate computes its candidates "
+            "afresh and saves no sweep to reuse: drop one"
+        )
     checked_output_dir(str(args.out))
     if args.calibrate:
         from gearfault.reproduce.calibration import DefaultSet, calibrate, write_calibration

@@ -7,10 +7,12 @@ from typing import Any
 
 from gearfault.cli.common import (
     FIGURE_SUFFIXES,
+    NO_DEPTH,
     add_config_argument,
     add_crack_arguments,
     add_operating_arguments,
     check_outputs,
+    refuse_idle_crack_flags,
     refuse_overwriting_inputs,
     scenario_from_args,
 )
@@ -80,6 +82,8 @@ def run(args: argparse.Namespace) -> int:
     from gearfault.simulator.mesh.table import StiffnessTable
 
     scenario = scenario_from_args(args)
+    cracked = scenario.crack is not None and scenario.crack.depth > 0
+    refuse_idle_crack_flags(args, cracked, NO_DEPTH)
     changes: dict[str, Any] = {}
     for flag, name in (
         ("steps_per_mesh_period", "steps_per_mesh_period"),

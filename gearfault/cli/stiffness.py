@@ -6,9 +6,11 @@ import argparse
 
 from gearfault.cli.common import (
     FIGURE_SUFFIXES,
+    NO_DEPTH,
     add_config_argument,
     add_crack_arguments,
     check_outputs,
+    refuse_idle_crack_flags,
     refuse_overwriting_inputs,
     scenario_from_args,
 )
@@ -53,6 +55,8 @@ def run(args: argparse.Namespace) -> int:
     from gearfault.simulator.mesh.stiffness import mesh_stiffness
 
     scenario = scenario_from_args(args)
+    cracked = scenario.crack is not None and scenario.crack.depth > 0
+    refuse_idle_crack_flags(args, cracked, NO_DEPTH)
     options = scenario.mesh
     for name in ("slices", "positions_per_mesh_period", "quadrature_points"):
         value = getattr(args, name, None)
@@ -61,6 +65,8 @@ def run(args: argparse.Namespace) -> int:
                 options = dataclasses.replace(options, **{name: value})
             except ValueError as exc:
                 raise ValueError(f"--{name.replace('_', '-')} {value}: {exc}") from exc
+    if args.healthy_root_segment and not cracked:
+        raise ValueError(f"--healthy-root-segment describes the crack, but {NO_DEPTH}")
     if args.healthy_root_segment:
         options = dataclasses.replace(options, crack_weakens_root_segment=False)
     table = mesh_stiffness(scenario.pair, scenario.crack, options)

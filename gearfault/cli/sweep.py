@@ -18,9 +18,12 @@ from gearfault.cli.common import (
     add_crack_arguments,
     add_operating_arguments,
     check_outputs,
+    check_workers,
     checked_output_dir,
     checked_output_file,
+    refuse_idle_crack_flags,
     refuse_overwriting_inputs,
+    refuse_unused_config_crack,
     scenario_from_args,
     user_to_si,
 )
@@ -135,16 +138,6 @@ def check_num(num: int) -> None:
     """Refuse a ``--num`` outside [1, :data:`MAX_VALUES`], naming the flag."""
     if not 1 <= num <= MAX_VALUES:
         raise ValueError(f"--num = {num} is out of range; allowed [1, {MAX_VALUES}]")
-
-
-def check_workers(args: argparse.Namespace) -> None:
-    """Refuse settings that cannot work, with the flag's name."""
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers = {args.workers} is out of range; allowed >= 1")
-    if args.scheduler and args.backend != "dask":
-        raise ValueError(
-            f"--scheduler {args.scheduler!r} needs --backend dask, got --backend {args.backend}"
-        )
 
 
 def add_range_arguments(
@@ -266,7 +259,15 @@ def run(args: argparse.Namespace) -> int:
             "--crack-depths gives one curve per depth; with --param crack_depth the depth is "
             "what --from/--to sweep: drop --crack-depths"
         )
+    if name != "crack_depth":
+        refuse_unused_config_crack(args, scenario, "sweep")
     depths = parse_depths("0" if args.crack_depths is None else args.crack_depths)
+    refuse_idle_crack_flags(
+        args,
+        name == "crack_depth" or any(d > 0 for d in depths),
+        f"every curve is uncracked (--crack-depths {args.crack_depths or '0'}): give a depth "
+        "> 0, e.g. --crack-depths 0,3e-3",
+    )
     if name in ("crack_angle", "crack_tooth") and not any(d > 0 for d in depths):
         raise ValueError(
             f"--param {name} varies the crack, but every curve is uncracked (--crack-depths "

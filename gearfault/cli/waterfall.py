@@ -10,9 +10,12 @@ from gearfault.cli.common import (
     add_crack_arguments,
     add_operating_arguments,
     check_outputs,
+    check_workers,
     checked_output_dir,
     checked_output_file,
+    refuse_idle_crack_flags,
     refuse_overwriting_inputs,
+    refuse_unused_config_crack,
     scenario_from_args,
     user_to_si,
 )
@@ -22,7 +25,6 @@ from gearfault.cli.sweep import (
     add_range_arguments,
     all_failed,
     check_num,
-    check_workers,
     integration_changes,
     parse_depths,
     swept_flag_note,
@@ -45,7 +47,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--crack-depths",
-        default="0,4e-3",
+        default=None,
         metavar="LIST",
         help="comma-separated crack depths [m] (default 0,4e-3: healthy beside cracked)",
     )
@@ -109,7 +111,14 @@ def run(args: argparse.Namespace) -> int:
     first = user_to_si("speed", args.start, "--from")
     last = user_to_si("speed", args.stop, "--to") if args.num > 1 else first
     speeds = np.linspace(first, last, args.num)
-    depths = parse_depths(args.crack_depths)
+    refuse_unused_config_crack(args, scenario, "waterfall")
+    depths = parse_depths("0,4e-3" if args.crack_depths is None else args.crack_depths)
+    refuse_idle_crack_flags(
+        args,
+        any(d > 0 for d in depths),
+        f"every curve is uncracked (--crack-depths {args.crack_depths}): give a depth > 0, "
+        "e.g. --crack-depths 0,4e-3",
+    )
     out = checked_output_dir(args.out)
     for file_name in ("waterfall.npz", "waterfall.csv"):  # both, before the runs
         checked_output_file(str(out / file_name), "--out")
