@@ -45,6 +45,7 @@ from gearfault.params import (
     IntegrationOptions,
     MeshOptions,
     Operating,
+    ParameterError,
     Scenario,
     paper_gear,
 )
@@ -141,9 +142,12 @@ def _build(cls: type, data: Any, where: str, base: Any = None) -> Any:
         ]
         if missing:
             raise ValueError(f"config [{where}]: missing required key(s) {missing}")
-    if base is not None:
-        return dataclasses.replace(base, **data)
-    return cls(**data)
+    try:
+        return dataclasses.replace(base, **data) if base is not None else cls(**data)
+    except ParameterError as exc:  # name the file's key, not the Python field
+        if exc.owner == cls.__name__ and exc.name in data:
+            raise ValueError(f"config [{where}].{exc.name}{exc.detail}") from exc
+        raise
 
 
 def scenario_from_dict(data: dict[str, Any]) -> Scenario:
@@ -169,7 +173,12 @@ def scenario_from_dict(data: dict[str, Any]) -> Scenario:
                 kwargs[name] = _build(cls, data[name], name)
             else:
                 kwargs[name] = _build(cls, data[name], name, cls())
-    return Scenario(**kwargs)
+    try:
+        return Scenario(**kwargs)
+    except ParameterError as exc:  # a check across sections (the cracked tooth against the pair)
+        if exc.owner == "Crack" and exc.name in data.get("crack", {}):
+            raise ValueError(f"config [crack].{exc.name}{exc.detail}") from exc
+        raise
 
 
 def load_config(path: str | os.PathLike[str]) -> Scenario:
@@ -192,7 +201,12 @@ def load_config(path: str | os.PathLike[str]) -> Scenario:
         raise ValueError(
             f"config file {str(p)!r} is not valid {suffix[1:].upper()}: {exc}"
         ) from exc
-    return scenario_from_dict(data)
+    try:
+        return scenario_from_dict(data)
+    except ValueError as exc:  # name the file: "config [mesh].slices …" → "config file 'x' [mesh]…"
+        text = str(exc)
+        rest = text[len("config") :] if text.startswith("config") else f": {text}"
+        raise ValueError(f"config file {str(p)!r}{rest}") from exc
 
 
 def dump_config(scenario: Scenario, path: str | os.PathLike[str]) -> None:

@@ -55,16 +55,49 @@ def _where(owner: str, name: str) -> str:
     return f"{owner}.{name}" if owner else name
 
 
+class ParameterError(ValueError):
+    """A parameter value of the wrong type or out of its allowed range.
+
+    The message is ``owner.name`` followed by ``detail`` (e.g. ``" = 5 m is out of range;
+    allowed [0, 0.01] m"``); a command line reports the same detail after the flag the user
+    typed (:meth:`for_flag`).
+
+    Attributes
+    ----------
+    owner : str
+        The object holding the parameter (``"Operating"``, ``""`` for a plain argument).
+    name : str
+        The parameter.
+    detail : str
+        What is wrong, after the parameter's name.
+    """
+
+    def __init__(self, owner: str, name: str, detail: str) -> None:
+        self.owner = owner
+        self.name = name
+        self.detail = detail
+        super().__init__(f"{_where(owner, name)}{detail}")
+
+    @property
+    def key(self) -> str:
+        """``owner.name`` (or ``name`` without an owner)."""
+        return _where(self.owner, self.name)
+
+    def for_flag(self, flag: str) -> str:
+        """The message with ``flag`` in place of ``owner.name``."""
+        return f"{flag}{self.detail}"
+
+
 def _check_real(owner: str, name: str, value: Any) -> float:
     if isinstance(value, np.integer | np.floating):  # NumPy scalars are numbers too
         value = value.item()
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ValueError(
-            f"{_where(owner, name)} must be a real number, got {value!r} ({type(value).__name__})"
+        raise ParameterError(
+            owner, name, f" must be a real number, got {value!r} ({type(value).__name__})"
         )
     v = float(value)
     if not math.isfinite(v):
-        raise ValueError(f"{_where(owner, name)} must be finite, got {value!r}")
+        raise ParameterError(owner, name, f" must be finite, got {value!r}")
     return v
 
 
@@ -93,9 +126,8 @@ def check_range(
         lo_s = "-inf" if lo is None else f"{lo:g}"
         hi_s = "inf" if hi is None else f"{hi:g}"
         u = f" {unit}" if unit else ""
-        raise ValueError(
-            f"{_where(owner, name)} = {v:g}{u} is out of range; "
-            f"allowed {left}{lo_s}, {hi_s}{right}{u}"
+        raise ParameterError(
+            owner, name, f" = {v:g}{u} is out of range; allowed {left}{lo_s}, {hi_s}{right}{u}"
         )
     return v
 
@@ -108,22 +140,19 @@ def check_int(owner: str, name: str, value: Any, lo: int, hi: int | None = None)
         if isinstance(value, float) and value.is_integer():
             value = int(value)
         else:
-            raise ValueError(
-                f"{_where(owner, name)} must be a whole number, got {value!r} "
-                f"({type(value).__name__})"
+            raise ParameterError(
+                owner, name, f" must be a whole number, got {value!r} ({type(value).__name__})"
             )
     if value < lo or (hi is not None and value > hi):
         hi_s = "inf" if hi is None else str(hi)
-        raise ValueError(f"{_where(owner, name)} = {value} is out of range; allowed [{lo}, {hi_s}]")
+        raise ParameterError(owner, name, f" = {value} is out of range; allowed [{lo}, {hi_s}]")
     return int(value)
 
 
 def check_choice(owner: str, name: str, value: Any, choices: tuple[str, ...]) -> str:
     """Validate that ``value`` is one of ``choices``."""
     if value not in choices:
-        raise ValueError(
-            f"{_where(owner, name)} = {value!r} is not allowed; choose one of {choices}"
-        )
+        raise ParameterError(owner, name, f" = {value!r} is not allowed; choose one of {choices}")
     return str(value)
 
 
@@ -606,9 +635,11 @@ class Scenario:
             check_crack(self.pair, self.crack)
             tooth_count = self.pair.member(self.crack.gear).teeth
             if self.crack.tooth >= tooth_count:
-                raise ValueError(
-                    f"Crack.tooth = {self.crack.tooth} is out of range; allowed [0, "
-                    f"{tooth_count - 1}] for the {self.crack.gear} with {tooth_count} teeth"
+                raise ParameterError(
+                    "Crack",
+                    "tooth",
+                    f" = {self.crack.tooth} is out of range; allowed [0, {tooth_count - 1}] for "
+                    f"the {self.crack.gear} with {tooth_count} teeth",
                 )
 
     def with_(self, **changes: Any) -> Scenario:

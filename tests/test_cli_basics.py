@@ -71,8 +71,9 @@ def test_console_script_traceback_free(tmp_path):
     )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
-    assert proc.stderr.strip() == (
-        "gearfault: error: Operating.backlash = -1 m is out of range; allowed [0, 0.01] m"
+    assert proc.stderr.strip() == (  # the file and its key, not the Python field
+        f"gearfault: error: config file {str(bad)!r} [operating].backlash = -1 m is out of range; "
+        "allowed [0, 0.01] m"
     )
 
 

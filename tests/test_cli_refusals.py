@@ -636,3 +636,70 @@ def test_a_config_crack_that_a_sweep_would_drop_is_refused(tmp_path, capsys, mon
             "(e.g. --crack-depths 0,0.003)"
         )
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cr.toml"]
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["simulate", "--out", "r.npz", "--dof", "z1"], "--dof applies to --plot"),
+        (["simulate", "--out", "r.npz", "--strobes-only", "--keep-every", "5"],
+         "--keep-every thins the stored series, and --strobes-only stores none"),
+        (["sweep", "--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "2", "--out",
+          "s", "--layout", "overlay"], "--layout applies to --plot"),
+        (["sweep", "--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "2", "--out",
+          "s", "--auto-evidence", "--no-lyapunov", "--no-zero-one"],
+         "with --no-lyapunov and --no-zero-one neither is"),
+        (["waterfall", "--from", "9000", "--to", "10000", "--num", "2", "--out", "w", "--style",
+          "offset"], "--style applies to --plot"),
+    ],
+)  # fmt: skip
+def test_a_modifier_without_what_it_modifies_is_refused(
+    tmp_path, capsys, monkeypatch, argv, message
+):
+    monkeypatch.chdir(tmp_path)
+    assert message in _one_line_error(capsys, main(argv))
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["simulate", "--out", "r.npz", "--keep-every", "0"],
+         "--keep-every = 0 is out of range; allowed [1, 1000000]"),
+        (["sweep", "--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "2", "--out",
+          "s", "--continuation", "forward", "--continuation-transient", "-3"],
+         "--continuation-transient = -3 is out of range; allowed [0, 100000]"),
+        (["sweep", "--param", "mesh_damping_ratio", "--from", "0.5", "--to", "1.5", "--num", "2",
+          "--out", "s"], "--from/--to of --param mesh_damping_ratio = 1.5 is out of range"),
+        (["sweep", "--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "2", "--out",
+          "s", "--crack-depths", "0,1"], "--crack-depths = 1 m is out of range; allowed [0, 0.05]"),
+        (["sweep", "--param", "crack_tooth", "--from", "20", "--to", "21", "--num", "2", "--out",
+          "s", "--crack-depths", "3e-3"],
+         "--from/--to of --param crack_tooth = 21 is out of range; allowed [0, 20] for the pinion"),
+        (["config", "--out", "a.toml", "--crack-tooth", "99", "--crack-depth", "1e-3"],
+         "--crack-tooth = 99 is out of range; allowed [0, 20] for the pinion with 21 teeth"),
+        (["config", "--out", "a.toml", "--crack-tooth", "-1", "--crack-depth", "1e-3"],
+         "error: --crack-tooth = -1 is out of range"),
+        (["features", "REC", "--rpm", "1200", "--teeth", "20", "--out", "f.csv",
+          "--window-revs", "0"], "--window-revs = 0 is out of range; allowed [1, inf]"),
+        (["features", "REC", "--period", "1", "--teeth", "20", "--out", "f.csv"],
+         "--period = 1 samples is out of range"),
+        (["features", "REC", "--rpm", "1200", "--teeth", "20", "--out", "f.csv",
+          "--chunk-samples", "0"], "--chunk-samples must be a positive whole number, got 0"),
+        (["train", "--data", "DATA", "--method", "dbscan", "--out", "m", "--eps", "-1"],
+         "--eps = -1.0 is out of range; allowed (0, 1e+12]"),
+    ],
+)  # fmt: skip
+def test_a_bad_value_is_reported_after_the_flag_that_gave_it(
+    tmp_path, capsys, monkeypatch, argv, message
+):
+    """The library names its own field (``IntegrationOptions.keep_every``, ``Crack.tooth``,
+    ``window_revolutions``); the command line names the flag the user typed."""
+    monkeypatch.chdir(tmp_path)
+    rec = _recording(tmp_path / "r.csv")
+    data = ROOT / "datasets" / "heldout_depth"
+    argv = [str(rec) if a == "REC" else str(data) if a == "DATA" else a for a in argv]
+    line = _one_line_error(capsys, main(argv))
+    assert message in line
+    assert "Options." not in line and "Operating." not in line and "Crack." not in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.csv"]

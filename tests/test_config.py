@@ -113,6 +113,6 @@ def test_cli_reports_a_crack_without_depth_in_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "Traceback" not in err
     assert err.splitlines() == [
-        "gearfault: error: config [crack]: missing required key(s) ['depth']"
+        f"gearfault: error: config file {str(path)!r} [crack]: missing required key(s) ['depth']"
     ]
     assert not out.exists()

@@ -138,7 +138,7 @@ def test_simulate_command_errors_are_one_line(tmp_path, table_csv, capsys):
     )
     err = capsys.readouterr().err
     assert code == 2 and len(err.strip().splitlines()) == 1
-    assert "mesh_damping_ratio = 1.5" in err and "allowed [0, 1)" in err
+    assert "--damping-ratio = 1.5 is out of range" in err and "allowed [0, 1)" in err
     code = main(["simulate", "--stiffness-csv", str(table_csv), "--out", str(tmp_path / "r.txt")])
     err = capsys.readouterr().err
     assert code == 2 and "must end in .npz" in err
@@ -162,7 +162,7 @@ SPEED_RANGE = "(0, 954929.6586] r/min"  # 1e5 rad/s, printed exactly
         # already in the unit typed (m): the library's message, unchanged
         (
             ["--backlash=-1e-5"],
-            "--backlash: Operating.backlash = -1e-05 m is out of range; allowed [0, 0.01] m",
+            "--backlash = -1e-05 m is out of range; allowed [0, 0.01] m",
         ),
     ],
 )

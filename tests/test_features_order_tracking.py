@@ -156,7 +156,7 @@ def test_cli_features_track_mesh_phase(tmp_path: Path, capsys: pytest.CaptureFix
     assert "--track-mesh-phase replaces a tachometer" in capsys.readouterr().err
     for extra, message in (
         (["--mesh-harmonic", "2"], "--mesh-harmonic and --half-band apply to --track-mesh-phase"),
-        (["--track-mesh-phase", "--half-band", "0"], "half_band = 0 is out of range"),
+        (["--track-mesh-phase", "--half-band", "0"], "--half-band = 0 is out of range"),
     ):
         assert main([*argv, *extra, "--out", str(tmp_path / "g.csv")]) == 2
         assert message in capsys.readouterr().err

@@ -362,3 +362,23 @@ def test_scenario_members_must_be_the_parameter_objects(change, message):
     """Scenario(pair=None) was accepted and failed later, deep inside a run."""
     with pytest.raises(ValueError, match=re.escape(message)):
         Scenario(**change)
+
+
+def test_a_bad_value_names_its_owner_field_and_range_so_a_caller_can_rename_it():
+    """ParameterError keeps the field apart from what is wrong, so the command line (and a
+    config file) can put its own name for the parameter in front of the same detail."""
+    from gearfault.params import IntegrationOptions, Operating, ParameterError
+
+    with pytest.raises(ParameterError) as info:
+        Operating(backlash=-1e-5)
+    exc = info.value
+    assert isinstance(exc, ValueError)
+    assert (exc.owner, exc.name, exc.key) == ("Operating", "backlash", "Operating.backlash")
+    assert str(exc) == "Operating.backlash = -1e-05 m is out of range; allowed [0, 0.01] m"
+    assert (
+        exc.for_flag("--backlash") == "--backlash = -1e-05 m is out of range; allowed [0, 0.01] m"
+    )
+    with pytest.raises(ParameterError) as info:
+        IntegrationOptions(keep_every=0)
+    assert info.value.key == "IntegrationOptions.keep_every"
+    assert info.value.detail == " = 0 is out of range; allowed [1, 1000000]"

@@ -72,17 +72,15 @@ def test_cli_refuses_a_wheel_crack_in_one_line(tmp_path, capsys):
     [
         (
             ["--slices", "0"],
-            "--slices 0: MeshOptions.slices = 0 is out of range; allowed [1, 2000]",
+            "--slices = 0 is out of range; allowed [1, 2000]",
         ),
         (
             ["--positions-per-mesh-period", "4"],
-            "--positions-per-mesh-period 4: MeshOptions.positions_per_mesh_period = 4 is out of "
-            "range; allowed [8, 4096]",
+            "--positions-per-mesh-period = 4 is out of range; allowed [8, 4096]",
         ),
         (
             ["--quadrature-points", "300"],
-            "--quadrature-points 300: MeshOptions.quadrature_points = 300 is out of range; "
-            "allowed [4, 256]",
+            "--quadrature-points = 300 is out of range; allowed [4, 256]",
         ),
     ],
 )
@@ -103,15 +101,15 @@ def test_cli_bad_option_value_exits_2(tmp_path, capsys, flags, message):
         # 3.14, takes "-1e-3" for an unknown option), gets the range error
         (
             ["--crack-depth=-1e-3"],
-            "--crack-depth: Crack.depth = -0.001 m is out of range; allowed [0, 0.05] m",
+            "--crack-depth = -0.001 m is out of range; allowed [0, 0.05] m",
         ),
         (
             ["--crack-depth", "-1e-3"],
-            "--crack-depth: Crack.depth = -0.001 m is out of range; allowed [0, 0.05] m",
+            "--crack-depth = -0.001 m is out of range; allowed [0, 0.05] m",
         ),
         (
             ["--crack-depth", "-0.001"],
-            "--crack-depth: Crack.depth = -0.001 m is out of range; allowed [0, 0.05] m",
+            "--crack-depth = -0.001 m is out of range; allowed [0, 0.05] m",
         ),
         # degrees are refused in degrees, naming the flag (not Crack.angle in rad)
         (

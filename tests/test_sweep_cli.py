@@ -72,9 +72,9 @@ def test_sweep_command_takes_degrees_for_angles(tmp_path):
             "'mesh_damping_ratio', 'speed']",
         ),
         (
-            # names the swept parameter (--param backlash), not --to
+            # names the flags that give the swept values
             ["--param", "backlash", "--from", "0", "--to=-1e-5", "--num", "2"],
-            "Operating.backlash = -1e-05 m is out of range; allowed [0, 0.01] m",
+            "--from/--to of --param backlash = -1e-05 m is out of range; allowed [0, 0.01] m",
         ),
         (
             ["--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "0"],

@@ -9,15 +9,23 @@ unit it was typed in, naming the flag (``--speed = -5 r/min is out of range; all
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import math
 import os
 import tempfile
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from gearfault.params import Crack, Scenario, rad_per_s_to_rpm, rpm_to_rad_per_s
+from gearfault.params import (
+    Crack,
+    IntegrationOptions,
+    ParameterError,
+    Scenario,
+    rad_per_s_to_rpm,
+    rpm_to_rad_per_s,
+)
 
 __all__ = [
     "add_config_argument",
@@ -259,6 +267,79 @@ def refuse_unused_config_crack(args: argparse.Namespace, scenario: Scenario, com
         )
 
 
+def flagged(exc: ValueError, flag: str) -> ValueError:
+    """``exc`` as the user should read it: a :class:`~gearfault.params.ParameterError` with
+    ``flag`` in place of the library's field name, anything else after ``flag: ``."""
+    if isinstance(exc, ParameterError):
+        return ValueError(exc.for_flag(flag))
+    return ValueError(f"{flag}: {exc}")
+
+
+def replaced(obj: Any, changes: dict[str, Any], flag_of: dict[str, str]) -> Any:
+    """``dataclasses.replace(obj, **changes)``, a refusal naming the flag (``flag_of[field]``)
+    whose value is wrong rather than the library's field."""
+    try:
+        return dataclasses.replace(obj, **changes)
+    except ValueError as exc:
+        for name, value in changes.items():
+            try:
+                dataclasses.replace(obj, **{name: value})
+            except ValueError as single:
+                raise flagged(single, flag_of[name]) from exc
+        raise
+
+
+@contextlib.contextmanager
+def parameter_flags(flags: Mapping[str, str]) -> Iterator[None]:
+    """Report a :class:`~gearfault.params.ParameterError` of one of ``flags``' parameters
+    (``owner.name``, or ``name`` for a plain argument, → flag) after the flag that set it."""
+    try:
+        yield
+    except ParameterError as exc:
+        flag = flags.get(exc.key)
+        if flag is None:
+            raise
+        raise flagged(exc, flag) from exc
+
+
+RECORDING_FLAGS = {
+    "teeth": "--teeth",
+    "window_revolutions": "--window-revs",
+    "samples_per_revolution": "--samples-per-rev",
+    "sideband_spacing": "--sideband-spacing",
+    "chunk_samples": "--chunk-samples",
+    "delimiter": "--delimiter",
+    "RevolutionSource.period": "--period",
+    "RevolutionSource.pulses_per_revolution": "--pulses-per-rev",
+    "RevolutionSource.half_band": "--half-band",
+    "RevolutionSource.harmonic": "--mesh-harmonic",
+}
+"""Parameters of reading a recording into windows and the flags of ``features`` and
+``train --recordings`` that set them."""
+
+
+INTEGRATION_FLAGS = {
+    "steps_per_mesh_period": "--steps-per-mesh-period",
+    "transient_revolutions": "--transient-revolutions",
+    "record_revolutions": "--record-revolutions",
+    "keep_every": "--keep-every",
+    "steady_state_tolerance": "--steady-tolerance",
+}
+"""Integration fields and the flags that set them (``args`` attribute: the flag's name)."""
+
+
+def integration_from_args(
+    args: argparse.Namespace, options: IntegrationOptions
+) -> IntegrationOptions:
+    """``options`` with the integration flags given on the command line applied."""
+    changes: dict[str, Any] = {}
+    for name, flag in INTEGRATION_FLAGS.items():
+        value = getattr(args, flag[2:].replace("-", "_"), None)
+        if value is not None:
+            changes[name] = value
+    return replaced(options, changes, INTEGRATION_FLAGS) if changes else options
+
+
 def add_operating_arguments(parser: argparse.ArgumentParser) -> None:
     """Operating-point flags in user units."""
     g = parser.add_argument_group("operating point")
@@ -292,17 +373,8 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
         if value is not None:
             op_changes[name] = convert(value)
             flag_of[name] = "--" + flag.replace("_", "-")
-    if op_changes:
-        try:
-            operating = dataclasses.replace(scenario.operating, **op_changes)
-        except ValueError as exc:  # say which flag: the library names its own field
-            for name, value in op_changes.items():
-                try:
-                    dataclasses.replace(scenario.operating, **{name: value})
-                except ValueError as single:
-                    raise ValueError(f"{flag_of[name]}: {single}") from exc
-            raise
-        scenario = scenario.with_(operating=operating)
+    if op_changes:  # say which flag: the library names its own field
+        scenario = scenario.with_(operating=replaced(scenario.operating, op_changes, flag_of))
     depth = getattr(args, "crack_depth", None)
     angle = getattr(args, "crack_angle", None)
     gear = getattr(args, "crack_gear", None)
@@ -318,10 +390,16 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
             changes["gear"] = gear
         if tooth is not None:
             changes["tooth"] = tooth
-        try:
-            crack = dataclasses.replace(base, **changes)
-        except ValueError as exc:  # (depth against the tooth is checked with the pair, later)
-            flags = "/".join(f"--crack-{key}" for key in changes)
-            raise ValueError(f"{flags}: {exc}") from exc
-        scenario = scenario.with_(crack=crack)
+        crack_flags = {key: f"--crack-{key}" for key in changes}
+        crack = replaced(base, changes, crack_flags)
+        try:  # the crack against the pair: its tooth count, the depth against the tooth
+            scenario = scenario.with_(crack=crack)
+        except ParameterError as exc:
+            if exc.owner == "Crack" and exc.name in changes:
+                raise flagged(exc, crack_flags[exc.name]) from exc
+            raise
+        except ValueError as exc:
+            if "depth" in changes:
+                raise flagged(exc, "--crack-depth") from exc
+            raise
     return scenario

@@ -4,7 +4,12 @@ from __future__ import annotations
 
 import argparse
 
-from gearfault.cli.common import check_outputs, refuse_overwriting_inputs
+from gearfault.cli.common import (
+    RECORDING_FLAGS,
+    check_outputs,
+    parameter_flags,
+    refuse_overwriting_inputs,
+)
 
 NAME = "features"
 HELP = "condition indicators (TSA, FM4, NA4, sidebands, …) of a recording, per window"
@@ -84,6 +89,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Compute the windows' indicators and write them to ``--out``."""
+    with parameter_flags(RECORDING_FLAGS):
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     check_outputs(args, out=(".csv",))
     refuse_overwriting_inputs(args, ("out",), [args.signal])
 

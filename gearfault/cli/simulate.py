@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
 
 from gearfault.cli.common import (
     FIGURE_SUFFIXES,
@@ -12,6 +11,7 @@ from gearfault.cli.common import (
     add_crack_arguments,
     add_operating_arguments,
     check_outputs,
+    integration_from_args,
     refuse_idle_crack_flags,
     refuse_overwriting_inputs,
     scenario_from_args,
@@ -75,6 +75,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     check_outputs(args, out=(".npz",), plot=FIGURE_SUFFIXES)
     refuse_overwriting_inputs(args, ("out", "plot"), [args.config, args.stiffness_csv])
+    if args.dof != "y1" and not args.plot:
+        raise ValueError("--dof applies to --plot (the displacement shown in the figure)")
 
     import dataclasses
 
@@ -84,22 +86,13 @@ def run(args: argparse.Namespace) -> int:
     scenario = scenario_from_args(args)
     cracked = scenario.crack is not None and scenario.crack.depth > 0
     refuse_idle_crack_flags(args, cracked, NO_DEPTH)
-    changes: dict[str, Any] = {}
-    for flag, name in (
-        ("steps_per_mesh_period", "steps_per_mesh_period"),
-        ("transient_revolutions", "transient_revolutions"),
-        ("record_revolutions", "record_revolutions"),
-        ("keep_every", "keep_every"),
-        ("steady_tolerance", "steady_state_tolerance"),
-    ):
-        value = getattr(args, flag, None)
-        if value is not None:
-            changes[name] = value
+    if args.strobes_only and args.keep_every is not None:
+        raise ValueError(
+            "--keep-every thins the stored series, and --strobes-only stores none: drop one"
+        )
+    options = integration_from_args(args, scenario.integration)
     if args.strobes_only:
-        changes["store_series"] = False
-    options = (
-        dataclasses.replace(scenario.integration, **changes) if changes else scenario.integration
-    )
+        options = dataclasses.replace(options, store_series=False)
     if args.stiffness_csv:
         if scenario.crack is not None and scenario.crack.depth > 0:
             raise ValueError(

@@ -12,6 +12,7 @@ from gearfault.cli.common import (
     check_outputs,
     refuse_idle_crack_flags,
     refuse_overwriting_inputs,
+    replaced,
     scenario_from_args,
 )
 
@@ -61,10 +62,7 @@ def run(args: argparse.Namespace) -> int:
     for name in ("slices", "positions_per_mesh_period", "quadrature_points"):
         value = getattr(args, name, None)
         if value is not None:
-            try:
-                options = dataclasses.replace(options, **{name: value})
-            except ValueError as exc:
-                raise ValueError(f"--{name.replace('_', '-')} {value}: {exc}") from exc
+            options = replaced(options, {name: value}, {name: "--" + name.replace("_", "-")})
     if args.healthy_root_segment and not cracked:
         raise ValueError(f"--healthy-root-segment describes the crack, but {NO_DEPTH}")
     if args.healthy_root_segment:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from typing import Any
+from typing import Any, Literal
 
 from gearfault.cli.common import (
     _USER_UNITS,
@@ -21,9 +21,12 @@ from gearfault.cli.common import (
     check_workers,
     checked_output_dir,
     checked_output_file,
+    flagged,
+    integration_from_args,
     refuse_idle_crack_flags,
     refuse_overwriting_inputs,
     refuse_unused_config_crack,
+    replaced,
     scenario_from_args,
     user_to_si,
 )
@@ -78,6 +81,8 @@ def parse_depths(text: str) -> tuple[float, ...]:
         raise ValueError(f"--crack-depths {text!r}: give comma-separated depths in m") from exc
     if not depths:
         raise ValueError(f"--crack-depths {text!r}: give at least one depth [m]")
+    if any(not math.isfinite(d) or d < 0 for d in depths):
+        raise ValueError(f"--crack-depths {text!r}: every depth must be a finite number >= 0 m")
     return depths
 
 
@@ -112,21 +117,6 @@ def add_integration_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="TOL",
         help="end each transient once the revolution strobe repeats to TOL (relative)",
     )
-
-
-def integration_changes(args: argparse.Namespace) -> dict[str, Any]:
-    """The integration fields given on the command line."""
-    changes: dict[str, Any] = {}
-    for flag, name in (
-        ("steps_per_mesh_period", "steps_per_mesh_period"),
-        ("transient_revolutions", "transient_revolutions"),
-        ("record_revolutions", "record_revolutions"),
-        ("steady_tolerance", "steady_state_tolerance"),
-    ):
-        value = getattr(args, flag, None)
-        if value is not None:
-            changes[name] = value
-    return changes
 
 
 MAX_VALUES = 100_000
@@ -209,14 +199,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     check_outputs(args, plot=FIGURE_SUFFIXES)
     refuse_overwriting_inputs(args, ("out", "plot"), [args.config])
+    if args.layout != "panels" and not args.plot:
+        raise ValueError("--layout applies to --plot (the figure's layout)")
+    if args.auto_evidence and args.no_lyapunov and args.no_zero_one:
+        raise ValueError(
+            "--auto-evidence decides for which runs the exponent and the 0-1 test are computed; "
+            "with --no-lyapunov and --no-zero-one neither is: drop one of them"
+        )
 
-    import dataclasses
     import time
 
     import numpy as np
 
     from gearfault.fileio import atomic_paths
-    from gearfault.simulator.sweep import bifurcation_sweep, canonical_parameter, parameter_unit
+    from gearfault.params import ParameterError
+    from gearfault.simulator.sweep import (
+        bifurcation_sweep,
+        canonical_parameter,
+        parameter_unit,
+        resolve_parameter,
+    )
 
     try:
         name = canonical_parameter(args.param)
@@ -230,9 +232,7 @@ def run(args: argparse.Namespace) -> int:
             "backward or both"
         )
     scenario = scenario_from_args(args)
-    changes = integration_changes(args)
-    if changes:
-        scenario = scenario.with_(integration=dataclasses.replace(scenario.integration, **changes))
+    scenario = scenario.with_(integration=integration_from_args(args, scenario.integration))
     for flag, typed in (("--from", args.start), ("--to", args.stop if args.num > 1 else 0.0)):
         if not math.isfinite(typed):
             raise ValueError(f"{flag} = {typed:g} is out of range; give a finite value of {name}")
@@ -276,23 +276,41 @@ def run(args: argparse.Namespace) -> int:
     out = checked_output_dir(args.out)
     for file_name in ("sweep.npz", "runs.csv"):  # both before the runs: never one without the other
         checked_output_file(str(out / file_name), "--out")
+    if args.continuation_transient is not None:
+        replaced(
+            scenario.integration,
+            {"transient_revolutions": args.continuation_transient},
+            {"transient_revolutions": "--continuation-transient"},
+        )
+    auto: Literal["auto"] = "auto"
+    lyapunov = auto if args.auto_evidence and not args.no_lyapunov else not args.no_lyapunov
+    zero_one = auto if args.auto_evidence and not args.no_zero_one else not args.no_zero_one
     start = time.perf_counter()
-    result = bifurcation_sweep(
-        name,
-        values,
-        crack_depths=depths,
-        scenario=scenario,
-        continuation=args.continuation,
-        continuation_transient_revolutions=args.continuation_transient,
-        lyapunov="auto" if args.auto_evidence and not args.no_lyapunov else not args.no_lyapunov,
-        zero_one="auto" if args.auto_evidence and not args.no_zero_one else not args.no_zero_one,
-        keep_states=args.keep_states,
-        seed=args.seed,
-        backend=args.backend,
-        n_workers=args.workers,
-        scheduler=args.scheduler,
-        progress=not args.no_progress,
-    )
+    try:
+        result = bifurcation_sweep(
+            name,
+            values,
+            crack_depths=depths,
+            scenario=scenario,
+            continuation=args.continuation,
+            continuation_transient_revolutions=args.continuation_transient,
+            lyapunov=lyapunov,
+            zero_one=zero_one,
+            keep_states=args.keep_states,
+            seed=args.seed,
+            backend=args.backend,
+            n_workers=args.workers,
+            scheduler=args.scheduler,
+            progress=not args.no_progress,
+        )
+    except ParameterError as exc:  # a swept value or a depth, checked before any run
+        owner, key = resolve_parameter(name)
+        if exc.key == f"{owner.capitalize()}.{key}":
+            span = "--from/--to" if args.num > 1 else "--from"
+            raise flagged(exc, f"{span} of --param {name}") from exc
+        if exc.key == "Crack.depth" and name != "crack_depth":
+            raise flagged(exc, "--crack-depths") from exc
+        raise
     elapsed = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)  # only now: a refused sweep leaves nothing behind
     frame = result.to_frame()

@@ -120,6 +120,14 @@ def _estimator(args: argparse.Namespace, **kw: object) -> object:
 
 def run(args: argparse.Namespace) -> int:
     """Fit, score the held-out sets, write the model."""
+    from gearfault.cli.common import RECORDING_FLAGS, parameter_flags
+
+    flags = {**RECORDING_FLAGS, "eps": "--eps", "false_alarm_rate": "--false-alarm-rate"}
+    with parameter_flags(flags):
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     import numpy as np

@@ -13,6 +13,7 @@ from gearfault.cli.common import (
     check_workers,
     checked_output_dir,
     checked_output_file,
+    integration_from_args,
     refuse_idle_crack_flags,
     refuse_overwriting_inputs,
     refuse_unused_config_crack,
@@ -25,7 +26,6 @@ from gearfault.cli.sweep import (
     add_range_arguments,
     all_failed,
     check_num,
-    integration_changes,
     parse_depths,
     swept_flag_note,
 )
@@ -77,8 +77,9 @@ WATERFALL_SAMPLES_PER_MESH_PERIOD = 16
 def run(args: argparse.Namespace) -> int:
     check_outputs(args, plot=FIGURE_SUFFIXES)
     refuse_overwriting_inputs(args, ("out", "plot"), [args.config])
+    if args.style != "3d" and not args.plot:
+        raise ValueError("--style applies to --plot (the figure's style)")
 
-    import dataclasses
     import math
     import time
 
@@ -96,9 +97,7 @@ def run(args: argparse.Namespace) -> int:
             "(e.g. 0,4e-3)"
         )
     scenario = scenario_from_args(args)
-    changes = integration_changes(args)
-    if changes:
-        scenario = scenario.with_(integration=dataclasses.replace(scenario.integration, **changes))
+    scenario = scenario.with_(integration=integration_from_args(args, scenario.integration))
     steps = scenario.integration.steps_per_mesh_period
     per = WATERFALL_SAMPLES_PER_MESH_PERIOD
     if steps % per:

@@ -100,6 +100,7 @@ from gearfault.diagnosis.scaling import (
     global_scale,
     scale_section,
 )
+from gearfault.params import ParameterError
 
 __all__ = ["DBSCANDiagnoser", "Diagnosis", "HDBSCANDiagnoser", "crack_arc_phases"]
 
@@ -231,7 +232,7 @@ class _PhaseResult:
 
 def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
     if not isinstance(value, str) or value not in choices:
-        raise ValueError(f"{name} = {value!r} is not allowed; choose one of {choices}")
+        raise ParameterError("", name, f" = {value!r} is not allowed; choose one of {choices}")
     return value
 
 
@@ -241,11 +242,13 @@ def _check_number(
     if value is None and none:
         return None
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise ValueError(f"{name} = {value!r} must be a number")
+        raise ParameterError("", name, f" = {value!r} must be a number")
     v = float(value)
     if not math.isfinite(v) or v < lo or v > hi or (lo_open and v == lo):
         left = "(" if lo_open else "["
-        raise ValueError(f"{name} = {value!r} is out of range; allowed {left}{lo:g}, {hi:g}]")
+        raise ParameterError(
+            "", name, f" = {value!r} is out of range; allowed {left}{lo:g}, {hi:g}]"
+        )
     return v
 
 
@@ -266,9 +269,9 @@ def _check_count(name: str, value: Any, lo: int, hi: int, *, none: bool = False)
     if value is None and none:
         return None
     if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise ValueError(f"{name} = {value!r} must be a whole number")
+        raise ParameterError("", name, f" = {value!r} must be a whole number")
     if not lo <= int(value) <= hi:
-        raise ValueError(f"{name} = {value} is out of range; allowed [{lo}, {hi}]")
+        raise ParameterError("", name, f" = {value} is out of range; allowed [{lo}, {hi}]")
     return int(value)
 
 

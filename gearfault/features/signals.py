@@ -34,6 +34,7 @@ from numpy.typing import NDArray
 from gearfault.features.checks import as_signal, check_sampling_rate, rate_from_times
 from gearfault.features.matfile import MatChannels, read_mat_channels
 from gearfault.fileio import reading
+from gearfault.params import ParameterError
 
 __all__ = [
     "DEFAULT_CHUNK_SAMPLES",
@@ -234,9 +235,11 @@ def _sniff_csv(path: Path, delimiter: str | None, header: bool | None) -> _CsvLa
         raise ValueError(f"{path}: the file holds no data rows")
     if delimiter is not None:
         if delimiter not in {" ", "whitespace"} and len(delimiter) != 1:
-            raise ValueError(
-                f"delimiter = {delimiter!r} is not allowed; a CSV field delimiter is one "
-                "character, or ' ' / 'whitespace' for any run of whitespace"
+            raise ParameterError(
+                "",
+                "delimiter",
+                f" = {delimiter!r} is not allowed; a CSV field delimiter is one character, or "
+                "' ' / 'whitespace' for any run of whitespace",
             )
         sep = r"\s+" if delimiter in {" ", "whitespace"} else delimiter
     else:
@@ -535,7 +538,9 @@ def iter_recording_chunks(
     ``channels`` (names or indices; all when ``None``) and ``chunk_samples`` (rows per block).
     """
     if isinstance(chunk_samples, bool) or not isinstance(chunk_samples, int) or chunk_samples < 1:
-        raise ValueError(f"chunk_samples must be a positive whole number, got {chunk_samples!r}")
+        raise ParameterError(
+            "", "chunk_samples", f" must be a positive whole number, got {chunk_samples!r}"
+        )
     info = probe_recording(path, delimiter=delimiter, header=header)
     p = Path(info.path)
     cols = resolve_channels(info.channels, channels, source=str(p))
