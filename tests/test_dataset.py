@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import platform
+import re
 import shutil
 from importlib.metadata import version
 from pathlib import Path
@@ -601,6 +602,12 @@ def test_cli_generate_info_and_plan(
     text = capsys.readouterr().out
     assert "run labels:   healthy 1  faulty 2  chaotic 3" in text
     assert "checksums: all files match" in text and "failures: 0" in text
+    assert "and the manifest its own checksum" in text
+    # every coverage line and threshold says its unit
+    coverage = text.split("parameter coverage")[1].split("\n\n")[0].splitlines()[1:]
+    assert len(coverage) >= 5 and all(re.match(r"  \w+ \[[^?\]]+\] +min ", c) for c in coverage)
+    assert "backlash [m]" in text and "speed [rad/s]" in text and "fault_floor = " in text
+    assert "lyapunov_threshold = 0.01 [λ·T_m]" in text
     assert f"computed with: python {platform.python_version()}" in text
     assert "backlash" in text and "crack_depth" in text
     assert main(["dataset", "plan", "--recipe", str(base / "tiny.toml")]) == 0

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from pathlib import Path
@@ -71,7 +72,6 @@ def test_table_components_cannot_be_changed_after_validation():
     values on a 64-point grid) could be added or swapped in after the shape check, and
     ``to_csv`` then failed (too short) or wrote a part of it (too long); left alone in session
     11, fixed in session 12."""
-    import dataclasses
     import pickle
 
     angle = np.arange(64) * 2 * math.pi / 64
@@ -100,6 +100,12 @@ def test_csv_round_trip_and_user_file(tmp_path):
     back = StiffnessTable.from_csv(p)
     assert np.array_equal(back.stiffness, t.stiffness) and back.base_helix_angle == 0.38
     assert np.array_equal(back.components["pairs"], t.components["pairs"])
+    # a component's column carries its unit; the name comes back without it
+    comps = {"hertz": np.full(t.size, 1e9), "pairs_in_contact": np.full(t.size, 1.5)}
+    dataclasses.replace(t, components=comps).to_csv(p)
+    header = next(line for line in p.read_text().splitlines() if not line.startswith("#"))
+    assert header == "angle_rad,stiffness_N_per_m,hertz_N_per_m,pairs_in_contact"
+    assert set(StiffnessTable.from_csv(p).components) == {"hertz", "pairs_in_contact"}
     user = tmp_path / "user.csv"
     user.write_text(
         "angle_rad,stiffness_N_per_m\n"

@@ -1359,6 +1359,33 @@ def _counts_line(series: Any, order: Sequence[str]) -> str:
     return "  ".join(f"{k} {int(counts[k])}" for k in keys) or "none"
 
 
+COVERAGE_UNITS = {
+    "speed": "rad/s",
+    "input_torque": "N·m",
+    "backlash": "m",
+    "mean_error": "m",
+    "error_amplitude": "m",
+    "error_phase": "rad",
+    "mesh_damping_ratio": "-",
+    "bearing_damping_ratio": "-",
+    "noise_snr_db": "dB",
+    "crack_depth": "m",
+    "crack_angle": "rad",
+}
+"""Unit of every run-table column that ``dataset info`` reports the coverage of."""
+
+THRESHOLD_UNITS = {
+    "lyapunov_threshold": "λ·T_m",
+    "lyapunov_sigma": "standard errors",
+    "k01_threshold": "K",
+    "fault_floor": "× twin extent",
+    "spread_factor": "× twin spread",
+    "spread_quantile": "quantile",
+    "run_fault_fraction": "of a run's points",
+}
+"""What each label threshold is measured in (all are dimensionless)."""
+
+
 def _iter_coverage(ds: Dataset) -> Iterator[str]:
     runs = ds.runs
     design = ds.manifest["recipe"]["design"]
@@ -1381,8 +1408,9 @@ def _iter_coverage(ds: Dataset) -> Iterator[str]:
             else ds.manifest["recipe"]["sensor"]["snr_db"]
         )
         distinct = np.unique(values).size
+        name = f"{column} [{COVERAGE_UNITS.get(column, '?')}]"
         yield (
-            f"  {column:<22} min {np.min(values):<12.5g} max {np.max(values):<12.5g} "
+            f"  {name:<30} min {np.min(values):<12.5g} max {np.max(values):<12.5g} "
             f"distinct {distinct:<6d} design {json.dumps(spec, allow_nan=True)}"
         )
 
@@ -1450,7 +1478,14 @@ def dataset_summary(ds: Dataset) -> str:
         *_iter_coverage(ds),
     ]
     thresholds = m.get("thresholds", {})
-    lines += ["", "label thresholds: " + ", ".join(f"{k} = {v}" for k, v in thresholds.items())]
+    lines += [
+        "",
+        "label thresholds: "
+        + ", ".join(
+            f"{k} = {v}" + (f" [{THRESHOLD_UNITS[k]}]" if k in THRESHOLD_UNITS else "")
+            for k, v in thresholds.items()
+        ),
+    ]
     failed = runs[runs["status"] != "ok"]
     lines += ["", f"failures: {len(failed)}"]
     for _, row in failed.head(20).iterrows():

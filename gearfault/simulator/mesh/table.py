@@ -229,7 +229,11 @@ class StiffnessTable:
 
     # ------------------------------------------------------------------ files
     def to_csv(self, path: str | os.PathLike[str]) -> None:
-        """Write ``angle_rad, stiffness_N_per_m`` (plus components) to CSV, atomically."""
+        """Write ``angle_rad, stiffness_N_per_m`` (plus components) to CSV, atomically.
+
+        A component's column is its name with its unit (``hertz_N_per_m``; the dimensionless
+        ``pairs_in_contact`` as it is); :meth:`from_csv` reads the name back without it.
+        """
         buf = io.StringIO()
         writer = csv.writer(buf, lineterminator="\n")
         keys = list(self.components)
@@ -238,7 +242,7 @@ class StiffnessTable:
         )
         if self.description:
             buf.write(f"# {self.description}\n")
-        writer.writerow(["angle_rad", "stiffness_N_per_m", *keys])
+        writer.writerow(["angle_rad", "stiffness_N_per_m", *(_component_column(k) for k in keys)])
         for i in range(self.size):
             writer.writerow(
                 [repr(float(self.angle[i])), repr(float(self.stiffness[i]))]
@@ -302,7 +306,7 @@ class StiffnessTable:
             if base_helix_angle is not None
             else float(meta.get("base_helix_angle_rad", 0.0))
         )
-        comps = {name: data[:, 2 + j] for j, name in enumerate(header[2:])}
+        comps = {_component_name(name): data[:, 2 + j] for j, name in enumerate(header[2:])}
         return cls(
             angle=data[:, 0],
             stiffness=data[:, 1],
@@ -311,3 +315,20 @@ class StiffnessTable:
             components=comps,
             description=f"read from {p.name}",
         )
+
+
+DIMENSIONLESS_COMPONENTS = ("pairs_in_contact",)
+"""Components of a stiffness table that are not stiffnesses (the mean number of tooth pairs in
+contact); every other component is in N/m."""
+
+_STIFFNESS_SUFFIX = "_N_per_m"
+
+
+def _component_column(name: str) -> str:
+    """CSV column of a component: its name with its unit."""
+    return name if name in DIMENSIONLESS_COMPONENTS else name + _STIFFNESS_SUFFIX
+
+
+def _component_name(column: str) -> str:
+    """Component name of a CSV column (files written before the unit was added have none)."""
+    return column.removesuffix(_STIFFNESS_SUFFIX)
