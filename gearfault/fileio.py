@@ -101,8 +101,9 @@ def atomic_path(destination: str | os.PathLike[str], suffix: str | None = None) 
         yield pending.tmp
         _finish(pending)
         _rename(pending)
-    except BaseException:
+    except BaseException as exc:
         _discard([pending])
+        _name_destination(exc, destination)
         raise
 
 
@@ -129,9 +130,17 @@ def atomic_paths(*destinations: str | os.PathLike[str]) -> Iterator[list[Path]]:
                 pending.dest.unlink()
         for pending in pendings:
             _rename(pending)
-    except BaseException:
+    except BaseException as exc:
         _discard(pendings)
+        _name_destination(exc, ", ".join(str(d) for d in destinations))
         raise
+
+
+def _name_destination(exc: BaseException, destination: str | os.PathLike[str]) -> None:
+    """Let an ``OSError`` that names no file (a full disk, a failing device) name the output
+    being written, so that "[Errno 28] No space left on device" says where."""
+    if isinstance(exc, OSError) and exc.filename is None:
+        exc.filename = str(destination)
 
 
 def _umask() -> int:

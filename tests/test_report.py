@@ -427,3 +427,27 @@ def test_cli_report_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFi
     assert main(["report", "--layout"]) == 0
     shown = capsys.readouterr().out
     assert all(entry.pattern in shown for entry in LAYOUT)
+
+
+def test_an_unreadable_file_is_explained_in_words() -> None:
+    """The report said "ValueError: This file contains pickled (object) data … allow_pickle=
+    …" and "JSONDecodeError: …" (a helper's audit); it now says what is wrong with the file."""
+    import io
+
+    import numpy as np
+
+    from gearfault.report.sections import unreadable_reason
+
+    buf = io.BytesIO()
+    np.savez(buf, a=np.array([{"k": 1}], dtype=object))
+    buf.seek(0)
+    with pytest.raises(ValueError) as pickled, np.load(buf, allow_pickle=False) as data:
+        data["a"]
+    assert unreadable_reason(pickled.value) == (
+        "holds Python objects (pickled data), which gearfault never loads"
+    )
+    with pytest.raises(json.JSONDecodeError) as broken:
+        json.loads('{"a": 1,')
+    reason = unreadable_reason(broken.value)
+    assert reason.startswith("not valid JSON (") and "at line 1, column" in reason
+    assert unreadable_reason(OSError("disk gone")) == "disk gone"

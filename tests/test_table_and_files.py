@@ -207,3 +207,12 @@ def test_a_pair_whose_second_write_fails_on_the_device_keeps_the_first_old_file(
         b.write_text("NEW csv")
     assert npz.read_text() == "OLD npz"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["runs.csv", "sweep.npz"]
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="no /dev/full")
+def test_a_full_device_names_the_output_it_could_not_write():
+    """A write error with no file name ("[Errno 28] No space left on device") names the
+    destination, so the command line's one-line error says where."""
+    with pytest.raises(OSError, match=r"No space left on device: '/dev/full'") as info:
+        atomic_write_text("/dev/full", "x" * 100)
+    assert info.value.filename == "/dev/full"

@@ -51,6 +51,21 @@ __all__ = [
 Status = str  # "computed", "not computed", "unreadable"
 
 
+def unreadable_reason(exc: BaseException) -> str:
+    """Why a results file could not be read, in words rather than a library's exception text
+    (numpy's advice to load pickles, a JSON decoder's class name)."""
+    import json
+
+    text = " ".join(str(exc).split())
+    if isinstance(exc, ValueError) and "allow_pickle" in text:
+        return "holds Python objects (pickled data), which gearfault never loads"
+    if isinstance(exc, json.JSONDecodeError):
+        return f"not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"
+    if type(exc).__name__ == "ParserError":  # pandas: not a table of the expected shape
+        return f"not a CSV table of the expected layout ({text})"
+    return text or type(exc).__name__
+
+
 @dataclass(frozen=True)
 class Section:
     """One section of the report.
@@ -143,8 +158,7 @@ class _Builder:
         )
 
     def problem(self, path: Path, exc: BaseException) -> None:
-        reason = " ".join(str(exc).split()) or type(exc).__name__
-        text = f"{self.rel(path)}: {type(exc).__name__}: {reason}"
+        text = f"{self.rel(path)}: {unreadable_reason(exc)}"
         self.problems.append(text)
         self.parts.append(
             f'<div class="missing"><strong>Could not read</strong> {html.escape(text)}</div>'
