@@ -703,3 +703,62 @@ def test_a_bad_value_is_reported_after_the_flag_that_gave_it(
     assert message in line
     assert "Options." not in line and "Operating." not in line and "Crack." not in line
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.csv"]
+
+
+def test_a_figure_s_side_files_are_checked_with_it(tmp_path, capsys, monkeypatch):
+    """A figure also writes its .svg (Fig. 5 its .svg and .pdf): a side file that is a
+    directory failed after the sweep had run, and --plot f.png --figure5 f.pdf silently
+    replaced one f.svg by the other."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "d.svg").mkdir()
+    code = main(["sweep", "--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "2",
+                 "--out", "s", "--plot", "d.png"])  # fmt: skip
+    assert _one_line_error(capsys, code).endswith(
+        "--plot (also writes .svg) 'd.svg': is a directory, not a file name"
+    )
+    code = main(["stiffness", "--out", "k.csv", "--plot", "f.png", "--figure5", "f.pdf",
+                 "--crack-depth", "2e-3"])  # fmt: skip
+    assert _one_line_error(capsys, code).endswith(
+        "--plot and --figure5 both write 'f.svg'; give each its own"
+    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.svg"]
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["features", "REC.npz", "--period", "672", "--teeth", "21", "--out", "f.csv",
+          "--delimiter", ";"], "--delimiter apply to CSV recordings; REC.npz is read as .npz"),
+        (["report", "--layout", "--title", "T"], "--layout only prints the layout; drop --title"),
+        (["diagnose", "RESP", "--model", "MODEL", "--plot", "p.png", "--max-plots", "3"],
+         "--max-plots chooses how many of a dataset's sections are drawn"),
+        (["evaluate", "--model", "MODEL", "--data", "DATA", "--split", "bogus"],
+         "--split bogus: split 'bogus' is not known"),
+        (["evaluate", "--model", "MODEL", "--data", "DATA", "--split", "region:foo"],
+         "the design parameters that vary here: speed, input_torque, backlash"),
+        (["simulate", "--out", "r.npz", "--stiffness-csv", "SHORT"],
+         "--stiffness-csv SHORT: StiffnessTable: needs at least 8 positions, got 2"),
+        (["dataset", "generate", "--recipe", "RECIPE", "--out", "SHORT"],
+         "--out SHORT: exists and is not a directory"),
+        (["config", "--out", "a.weird"], "--out 'a.weird': must end in .toml, .json"),
+    ],
+)  # fmt: skip
+def test_more_refusals_name_the_option(tmp_path, capsys, monkeypatch, argv, message):
+    monkeypatch.chdir(tmp_path)
+    rec = _recording(tmp_path / "r.csv")
+    np.savez(tmp_path / "REC.npz", a1=np.loadtxt(rec, delimiter=",", skiprows=1)[:, 1], fs=8e3)
+    (tmp_path / "SHORT").write_text("angle_rad,stiffness_N_per_m\n0,1\n1,2\n")
+    short = ["--transient-revolutions", "1", "--record-revolutions", "2", "--strobes-only"]
+    if "RESP" in argv:
+        assert main(["simulate", *short, "--out", "RESP.npz"]) == 0
+        capsys.readouterr()
+    names = {
+        "RESP": "RESP.npz",
+        "MODEL": str(MODEL),
+        "DATA": str(ROOT / "datasets" / "heldout_depth"),
+        "RECIPE": str(ROOT / "datasets" / "heldout_depth.toml"),
+    }
+    before = sorted(p.name for p in tmp_path.iterdir())
+    line = _one_line_error(capsys, main([names.get(a, a) for a in argv]))
+    assert message in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == before

@@ -142,11 +142,17 @@ def checked_output_file(
     return out
 
 
-def check_outputs(args: argparse.Namespace, **suffixes: tuple[str, ...] | None) -> None:
+def check_outputs(
+    args: argparse.Namespace,
+    siblings: dict[str, tuple[str, ...]] | None = None,
+    **suffixes: tuple[str, ...] | None,
+) -> None:
     """:func:`checked_output_file` for every output option of a command, before any work.
 
     Keyword names are the options' ``args`` attributes (``plot=FIGURE_SUFFIXES`` checks
-    ``--plot``); the value is the allowed suffixes, or ``None`` for any.
+    ``--plot``); the value is the allowed suffixes, or ``None`` for any. ``siblings`` names the
+    other formats an option also writes beside its file (``{"plot": (".svg",)}``: a figure's
+    SVG copy); those files are checked too, and two options may not write the same file.
     """
     seen: dict[Path, str] = {}
     for name, allowed in suffixes.items():
@@ -154,14 +160,22 @@ def check_outputs(args: argparse.Namespace, **suffixes: tuple[str, ...] | None) 
         checked_output_file(None if value is None else str(value), f"--{name}", allowed)
         if value is None:
             continue
-        key = Path(value).resolve()
-        if key.exists() and not key.is_file():
+        given = Path(value)
+        if given.exists() and not given.is_file():
             continue  # a device (/dev/null) or pipe: any number of writers may share it
-        if key in seen:  # the second writer would silently replace the first one's file
-            raise ValueError(
-                f"--{seen[key]} and --{name} name the same file {str(value)!r}; give each its own"
-            )
-        seen[key] = name
+        files = [given] + [
+            given.with_suffix(s) for s in (siblings or {}).get(name, ()) if s != given.suffix
+        ]
+        for path in files:
+            if path != given:  # a side file: the same checks as the file named
+                checked_output_file(str(path), f"--{name} (also writes {path.suffix})")
+            key = path.resolve()
+            if key in seen and seen[key] != name:  # the later writer would replace it silently
+                what = "name the same file" if path == given else "both write"
+                raise ValueError(
+                    f"--{seen[key]} and --{name} {what} {str(path)!r}; give each its own"
+                )
+            seen[key] = name
 
 
 def refuse_overwriting_inputs(

@@ -26,7 +26,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    check_outputs(args, out=None)
+    check_outputs(args, out=(".toml", ".json"))
 
     from gearfault.config import dump_config
 

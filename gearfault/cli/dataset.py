@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from gearfault.cli.common import check_workers
 
@@ -83,6 +84,8 @@ def run(args: argparse.Namespace) -> int:
         return 0
     check_workers(args)
     recipe = load_recipe(args.recipe)
+    if Path(args.out).exists() and not Path(args.out).is_dir():
+        raise ValueError(f"--out {args.out}: exists and is not a directory (a dataset is one)")
     try:
         report = D.generate_dataset(
             recipe,

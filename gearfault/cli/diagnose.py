@@ -151,6 +151,11 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--max-plots = {args.max_plots} is out of range; allowed >= 1")
     if args.max_plots != MAX_PLOTS and not args.plot:
         raise ValueError("--max-plots applies to --plot (the sections in the cluster figure)")
+    if args.max_plots != MAX_PLOTS and not Path(args.input).is_dir():
+        raise ValueError(
+            f"--max-plots chooses how many of a dataset's sections are drawn; {args.input} "
+            "gives one figure"
+        )
 
     import json
 

@@ -142,7 +142,11 @@ def run(args: argparse.Namespace) -> int:
         }
         if args.baselines:
             methods.update(baselines)
-        results = evaluate_methods(methods, data, make_splits(data, args.split))
+        try:
+            splits = make_splits(data, args.split)
+        except ValueError as exc:
+            raise ValueError(f"--split {args.split}: {exc}") from exc
+        results = evaluate_methods(methods, data, splits)
     print(format_report(results), end="")
     if args.json:
         atomic_write_text(args.json, json.dumps(results, indent=2, default=float) + "\n")

@@ -96,6 +96,17 @@ def run(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     check_outputs(args, out=(".csv",))
     refuse_overwriting_inputs(args, ("out",), [args.signal])
+    csv_only = [
+        f for f, v in (("--delimiter", args.delimiter), ("--no-header", args.no_header)) if v
+    ]
+    if csv_only:
+        from gearfault.features.signals import recording_format
+
+        kind = recording_format(args.signal)
+        if kind != "csv":
+            raise ValueError(
+                f"{'/'.join(csv_only)} apply to CSV recordings; {args.signal} is read as .{kind}"
+            )
 
     import csv
 

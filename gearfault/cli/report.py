@@ -35,6 +35,10 @@ def run(args: argparse.Namespace) -> int:
     from gearfault.report import LAYOUT, build_report
 
     if args.layout:
+        given = [f for f, v in (("RESULTS_DIR", args.results_dir), ("--out", args.out),
+                                ("--title", args.title)) if v]  # fmt: skip
+        if given:
+            raise ValueError(f"--layout only prints the layout; drop {', '.join(given)}")
         for entry in LAYOUT:
             print(f"{entry.pattern:28s} {entry.what}\n{'':28s}   {entry.command}")
         return 0

@@ -101,7 +101,12 @@ def run(args: argparse.Namespace) -> int:
                 "cannot be applied to it and would be recorded for a run it did not shape: drop "
                 "one of them"
             )
-        table = StiffnessTable.from_csv(args.stiffness_csv, pinion_teeth=scenario.pair.pinion.teeth)
+        try:
+            table = StiffnessTable.from_csv(
+                args.stiffness_csv, pinion_teeth=scenario.pair.pinion.teeth
+            )
+        except ValueError as exc:
+            raise ValueError(f"--stiffness-csv {args.stiffness_csv}: {exc}") from exc
     else:
         table = stiffness_for(scenario.pair, scenario.crack, scenario.mesh)
     response = simulate(

@@ -47,7 +47,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    check_outputs(args, out=(".csv",), plot=FIGURE_SUFFIXES, figure5=FIGURE_SUFFIXES)
+    check_outputs(
+        args,
+        {"plot": (".svg",), "figure5": (".svg", ".pdf")},
+        out=(".csv",),
+        plot=FIGURE_SUFFIXES,
+        figure5=FIGURE_SUFFIXES,
+    )
     refuse_overwriting_inputs(args, ("out", "plot", "figure5"), [args.config])
 
     import dataclasses

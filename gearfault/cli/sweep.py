@@ -197,7 +197,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    check_outputs(args, plot=FIGURE_SUFFIXES)
+    check_outputs(args, {"plot": (".svg",)}, plot=FIGURE_SUFFIXES)
     refuse_overwriting_inputs(args, ("out", "plot"), [args.config])
     if args.layout != "panels" and not args.plot:
         raise ValueError("--layout applies to --plot (the figure's layout)")

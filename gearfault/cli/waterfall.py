@@ -75,7 +75,7 @@ WATERFALL_SAMPLES_PER_MESH_PERIOD = 16
 
 
 def run(args: argparse.Namespace) -> int:
-    check_outputs(args, plot=FIGURE_SUFFIXES)
+    check_outputs(args, {"plot": (".svg",)}, plot=FIGURE_SUFFIXES)
     refuse_overwriting_inputs(args, ("out", "plot"), [args.config])
     if args.style != "3d" and not args.plot:
         raise ValueError("--style applies to --plot (the figure's style)")

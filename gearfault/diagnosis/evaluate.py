@@ -271,7 +271,14 @@ def make_splits(data: SectionData, spec: str, seed: int = 0) -> list[Split]:
     if kind == "region":
         param, _, which = arg.partition(":")
         if param not in runs.columns:
-            raise ValueError(f"region:{param}: no runs column {param!r}")
+            from gearfault.simulator.recipe import NOISE_DIMENSION, OPERATING_DIMENSIONS
+
+            design = (*OPERATING_DIMENSIONS, NOISE_DIMENSION, "crack_depth", "crack_angle")
+            varying = [c for c in design if c in runs.columns and runs[c].nunique() > 1]
+            raise ValueError(
+                f"region:{param}: no runs column {param!r}; the design parameters that vary "
+                f"here: {', '.join(varying)}"
+            )
         if runs[param].dtype.kind not in "iuf":
             raise ValueError(
                 f"region:{param}: the column is not numeric (dtype {runs[param].dtype}); a region "

@@ -184,6 +184,12 @@ def _format_of(path: Path) -> str:
     )
 
 
+def recording_format(path: str | os.PathLike[str]) -> str:
+    """``"csv"``, ``"wav"``, ``"npy"``, ``"npz"`` or ``"mat"``: how a recording is read (by its
+    suffix; a gzip file is a CSV); ``ValueError`` for another suffix."""
+    return _format_of(_check_path(path))
+
+
 def _check_path(path: str | os.PathLike[str]) -> Path:
     p = Path(path)
     if not p.exists():
