@@ -762,3 +762,27 @@ def test_more_refusals_name_the_option(tmp_path, capsys, monkeypatch, argv, mess
     line = _one_line_error(capsys, main([names.get(a, a) for a in argv]))
     assert message in line
     assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_a_response_too_short_or_given_to_a_recordings_model_is_explained(
+    tmp_path, capsys, monkeypatch
+):
+    """A one-revolution response was refused with "n_samples = 21 … strobes_per_revolution",
+    and a response given to a recordings model with a lecture on array layouts."""
+    monkeypatch.chdir(tmp_path)
+    base = ["simulate", "--transient-revolutions", "1", "--strobes-only"]
+    assert main([*base, "--record-revolutions", "1", "--out", "r1.npz"]) == 0
+    assert main([*base, "--record-revolutions", "3", "--out", "r3.npz"]) == 0
+    capsys.readouterr()
+    assert _one_line_error(capsys, main(["diagnose", "r1.npz", "--model", str(MODEL)])) == (
+        "gearfault: error: r1.npz records 1 revolution(s) (21 mesh strobes); a section needs at "
+        "least 2, so that a tooth that differs can be told from noise: simulate with "
+        "--record-revolutions 2 or more"
+    )
+    for k in (1, 2, 3):
+        _recording(tmp_path / f"h{k}.csv", n=16000)
+    assert main(["train", "--recordings", "h1.csv", "h2.csv", "h3.csv", "--method", "dbscan",
+                 "--rpm", "1200", "--teeth", "20", "--out", "rec"]) == 0  # fmt: skip
+    capsys.readouterr()
+    line = _one_line_error(capsys, main(["diagnose", "r3.npz", "--model", "rec.json"]))
+    assert "r3.npz is a simulated response (its Poincaré sections); this model (rec.json) " in line

@@ -91,7 +91,29 @@ def _response_section(path: Path, model: Any) -> Any:
     if section == "mesh" and teeth is not None:
         model.check_sections(coordinates, int(teeth), f"response {path}")
     states = resp.revolution_strobe_state if section == "revolution" else resp.mesh_strobe_state
+    per_revolution = int(model.input.get("strobes_per_revolution", 1) or 1)
+    revolutions = len(states) / per_revolution
+    if section == "mesh" and revolutions < 2:
+        raise ValueError(
+            f"{path} records {revolutions:g} revolution(s) ({len(states)} mesh strobes); a "
+            "section needs at least 2, so that a tooth that differs can be told from noise: "
+            "simulate with --record-revolutions 2 or more"
+        )
     return np.asarray(states)[:, idx]
+
+
+def _is_response_file(path: Path) -> bool:
+    """Whether ``path`` is a response file written by ``gearfault simulate``."""
+    import zipfile
+
+    if path.suffix.lower() != ".npz" or not path.is_file():
+        return False
+    try:
+        with zipfile.ZipFile(path) as archive:
+            names = set(archive.namelist())
+    except (OSError, zipfile.BadZipFile):
+        return False
+    return {"mesh_strobe_state.npy", "parameters_json.npy"} <= names
 
 
 def recording_options_for(
@@ -219,6 +241,12 @@ def run(args: argparse.Namespace) -> int:
     else:
         from gearfault.diagnosis.realdata import recording_windows
 
+        if _is_response_file(path):
+            raise ValueError(
+                f"{path} is a simulated response (its Poincaré sections); this model "
+                f"({model.path.name}) judges windows of recordings: give it a recording, or "
+                "diagnose the response with a section model (e.g. models/reference-dbscan.json)"
+            )
         options = recording_options_for(path, spec.get("recording_options") or {}, args)
         frame = recording_windows(path, options)
         cols = [str(c) for c in spec["feature_columns"]]

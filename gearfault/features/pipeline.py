@@ -405,7 +405,7 @@ def _require_one_window(
         have = f"{n_samples} samples" if n_samples is not None else "the recording"
         raise ValueError(
             f"{have} hold fewer than one window of {opts.window_revolutions} revolutions{per}; "
-            "lower window_revolutions"
+            "use shorter windows (fewer revolutions each) or a longer recording"
         )
 
 
@@ -495,5 +495,5 @@ def file_window_features(
     if produced == 0:
         raise ValueError(
             f"{info.path} holds fewer than one window of {opts.window_revolutions} revolutions; "
-            "lower window_revolutions"
+            "use shorter windows (fewer revolutions each) or a longer recording"
         )

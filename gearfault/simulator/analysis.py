@@ -936,8 +936,8 @@ def analyse_run(
         why = (
             "zero_one=False as well"
             if zero_one is False
-            else f"it needs at least {ZERO_ONE_MIN_STROBES} mesh strobes (got {n_mesh}; raise "
-            "record_revolutions)"
+            else f"it needs at least {ZERO_ONE_MIN_STROBES} mesh strobes (got {n_mesh}; record "
+            "more revolutions)"
         )
         raise ValueError(
             "the strobes are not periodic and there is no evidence on chaos: with "
