@@ -15,16 +15,19 @@ import os
 import shutil
 import tempfile
 import zipfile
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 __all__ = [
     "atomic_path",
     "atomic_paths",
     "atomic_write_bytes",
     "atomic_write_text",
+    "npz_bytes",
     "reading",
     "sha256_file",
+    "write_npz",
 ]
 
 
@@ -192,3 +195,43 @@ def reading(path: str | os.PathLike[str], what: str) -> Iterator[None]:
             f"{path}: not readable as {what} (not a NumPy array file, or it holds Python objects, "
             "which are never loaded)"
         ) from exc
+
+
+def npz_bytes(arrays: Mapping[str, Any], *, compress: bool = True) -> bytes:
+    """An ``.npz`` of plain arrays with fixed member metadata: equal arrays, equal bytes.
+
+    ``numpy.savez`` stamps each member with the current time, so two saves of the same arrays
+    differ; here every member gets the same timestamp and mode, in sorted order.  Members are
+    deflated (``compress``) or stored.  Readable by ``numpy.load`` with ``allow_pickle=False``;
+    an object array (which would need a pickle) is refused.
+    """
+    import io
+
+    import numpy as np
+
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as zf:
+        for key in sorted(arrays):
+            arr = np.asarray(arrays[key])  # (ascontiguousarray would make a 0-d array 1-d)
+            if not arr.flags.c_contiguous:
+                arr = np.ascontiguousarray(arr)
+            if arr.dtype == object:
+                raise ValueError(f"array {key!r} has dtype object; only plain dtypes are stored")
+            info = zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.external_attr = 0o644 << 16
+            if compress:
+                info.compress_type = zipfile.ZIP_DEFLATED
+                with zf.open(info, "w", force_zip64=True) as fh:
+                    np.lib.format.write_array(fh, arr, allow_pickle=False)
+            else:
+                member = io.BytesIO()
+                np.lib.format.write_array(member, arr, allow_pickle=False)
+                zf.writestr(info, member.getvalue())
+    return buf.getvalue()
+
+
+def write_npz(
+    destination: str | os.PathLike[str], arrays: Mapping[str, Any], *, compress: bool = True
+) -> None:
+    """Write :func:`npz_bytes` of ``arrays`` to ``destination`` atomically."""
+    atomic_write_bytes(destination, npz_bytes(arrays, compress=compress))

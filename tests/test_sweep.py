@@ -162,7 +162,9 @@ def test_seed_changes_only_the_evidence_not_the_strobes(sequential, tables) -> N
 def test_save_and_load_round_trip(sequential, tmp_path) -> None:
     path = sequential.save(tmp_path / "sweep.npz")
     back = BifurcationResult.load(path)
-    pd.testing.assert_frame_equal(back.to_frame(), sequential.to_frame())
+    pd.testing.assert_frame_equal(_comparable(back), _comparable(sequential))
+    assert back.to_frame()["seconds"].isna().all()  # wall times are not saved: same bytes
+    assert sequential.save(tmp_path / "again.npz").read_bytes() == path.read_bytes()
     for p, q in zip(sequential.points, back.points, strict=True):
         assert np.array_equal(p.mesh_y1, q.mesh_y1)
         assert np.array_equal(p.revolution_states, q.revolution_states)

@@ -400,3 +400,28 @@ def test_a_failed_write_leaves_the_earlier_pair_of_files_together(
     assert "No space left on device" in capsys.readouterr().err
     assert {name: (out / name).read_bytes() for name in files} == before
     assert sorted(p.name for p in out.iterdir()) == sorted(files)  # no temporary left
+
+
+def test_the_same_sweep_writes_the_same_bytes(tmp_path, capsys):
+    """Same seed, same bytes: the sweep, waterfall and response files used to carry each run's
+    wall time and numpy.savez's time stamps, so two runs of one command differed."""
+    short = ["--transient-revolutions", "5", "--record-revolutions", "5", "--no-progress",
+             "--backend", "sequential"]  # fmt: skip
+    for out in ("a", "b"):
+        sweep = ["sweep", "--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "2",
+                 "--crack-depths", "0,3e-3", *short]  # fmt: skip
+        assert main([*sweep, "--out", str(tmp_path / out)]) == 0
+        assert main(["waterfall", "--from", "9000", "--to", "10000", "--num", "2", *short,
+                     "--out", str(tmp_path / f"w{out}")]) == 0  # fmt: skip
+        assert main(["simulate", "--transient-revolutions", "2", "--record-revolutions", "2",
+                     "--out", str(tmp_path / f"r{out}.npz")]) == 0  # fmt: skip
+    capsys.readouterr()
+    for first, second in (
+        ("a/sweep.npz", "b/sweep.npz"),
+        ("a/runs.csv", "b/runs.csv"),
+        ("wa/waterfall.npz", "wb/waterfall.npz"),
+        ("wa/waterfall.csv", "wb/waterfall.csv"),
+        ("ra.npz", "rb.npz"),
+    ):
+        assert (tmp_path / first).read_bytes() == (tmp_path / second).read_bytes(), first
+    assert "seconds" not in (tmp_path / "a" / "runs.csv").read_text().splitlines()[0]

@@ -316,7 +316,7 @@ def run(args: argparse.Namespace) -> int:
     frame = result.to_frame()
     with atomic_paths(out / "sweep.npz", out / "runs.csv") as (npz_tmp, csv_tmp):
         result.save(npz_tmp)
-        frame.to_csv(csv_tmp, index=False)
+        frame.drop(columns="seconds").to_csv(csv_tmp, index=False)  # same sweep, same bytes
     typed = _USER_UNITS.get(name)  # the summary speaks the unit the values were typed in
     unit = typed.unit if typed else (parameter_unit(name) or "-")
     shown = typed.from_si if typed else (lambda v: v)

@@ -212,20 +212,13 @@ def versions_compatible(model_version: str, package_version: str) -> bool:
 
 
 def _npz_bytes(arrays: dict[str, NDArray[np.float64]]) -> bytes:
-    """An ``.npz`` (zip of ``.npy`` members) with fixed timestamps: equal arrays, equal bytes."""
-    import zipfile
+    """The model's arrays as an ``.npz`` of stored float64 members (equal arrays, equal bytes:
+    the model document records their checksum)."""
+    from gearfault.fileio import npz_bytes
 
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_STORED) as zf:
-        for key in sorted(arrays):
-            member = io.BytesIO()
-            np.lib.format.write_array(
-                member, np.ascontiguousarray(arrays[key], dtype=np.float64), allow_pickle=False
-            )
-            info = zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0))
-            info.external_attr = 0o644 << 16
-            zf.writestr(info, member.getvalue())
-    return buf.getvalue()
+    return npz_bytes(
+        {k: np.asarray(v, dtype=np.float64) for k, v in arrays.items()}, compress=False
+    )
 
 
 def save_model(

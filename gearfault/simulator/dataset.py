@@ -39,7 +39,6 @@ import math
 import os
 import shutil
 import time
-import zipfile
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -50,7 +49,7 @@ from numpy.typing import NDArray
 
 from gearfault import __version__
 from gearfault.features.indicators import INDICATOR_NAMES
-from gearfault.fileio import atomic_path, atomic_write_text, sha256_file
+from gearfault.fileio import atomic_path, atomic_write_text, sha256_file, write_npz
 from gearfault.params import Crack, GearPair, MeshOptions
 from gearfault.simulator.labels import PointLabels, is_chaotic, label_points, run_label
 from gearfault.simulator.recipe import (
@@ -661,25 +660,6 @@ def _write_parquet(table: Any, destination: Path) -> None:
 
     with atomic_path(destination) as tmp:
         pq.write_table(table, tmp, compression="zstd", compression_level=9, use_dictionary=True)
-
-
-def write_npz(destination: Path, arrays: dict[str, np.ndarray]) -> None:
-    """Write arrays as an ``.npz`` (deflated) with fixed member metadata, atomically.
-
-    ``numpy.savez`` stamps each member with the current time; here every member gets the
-    same timestamp, so equal arrays give byte-identical files.  Readable by ``numpy.load``
-    with ``allow_pickle=False``.
-    """
-    with atomic_path(destination) as tmp, zipfile.ZipFile(tmp, "w") as zf:
-        for key in sorted(arrays):
-            arr = np.ascontiguousarray(arrays[key])
-            if arr.dtype == object:
-                raise ValueError(f"array {key!r} has dtype object; only plain dtypes are stored")
-            info = zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0))
-            info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = 0o644 << 16
-            with zf.open(info, "w", force_zip64=True) as fh:
-                np.lib.format.write_array(fh, arr, allow_pickle=False)
 
 
 def part_name(kind: str, chunk: int) -> str:

@@ -43,7 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from gearfault import assumptions as A
-from gearfault.fileio import atomic_path
+from gearfault.fileio import write_npz
 from gearfault.params import (
     Crack,
     IntegrationOptions,
@@ -239,7 +239,8 @@ class SweepPoint:
     amplitude : float
         Half the peak-to-peak of y₁ over the recorded trajectory [m].
     seconds : float
-        Wall time of the run in its worker [s] (not compared for determinism).
+        Wall time of the run in its worker [s]; not saved (a file of the same sweep holds the
+        same bytes), so nan in a sweep read back from its file.
     """
 
     crack_depth: float
@@ -514,7 +515,7 @@ class BifurcationResult:
             "continuation": self.continuation,
             "scenario": json.loads(self.scenario_json),
             "settings": json.loads(self.settings_json),
-            "rows": [p.row() for p in self.points],
+            "rows": [{k: v for k, v in p.row().items() if k != "seconds"} for p in self.points],
         }
         arrays: dict[str, np.ndarray] = {
             "meta": np.array(json.dumps(meta, allow_nan=True)),
@@ -527,8 +528,7 @@ class BifurcationResult:
             arrays[name] = (
                 np.concatenate(chunks, axis=0) if chunks else np.zeros((0, *width))
             ).astype(np.float64)
-        with atomic_path(dest) as tmp:
-            np.savez_compressed(tmp, **arrays)  # type: ignore[arg-type]
+        write_npz(dest, arrays)  # fixed member metadata: the same sweep, the same bytes
         return dest
 
     @classmethod
@@ -567,7 +567,7 @@ class BifurcationResult:
                     mesh_states=split["mesh_states"][i].reshape(-1, 10),
                     revolution_states=split["revolution_states"][i].reshape(-1, 10),
                     amplitude=float(row["amplitude"]),
-                    seconds=float(row["seconds"]),
+                    seconds=float(row.get("seconds", math.nan)),
                 )
             )
         return cls(
@@ -1129,17 +1129,16 @@ class WaterfallResult:
             "scenario": json.loads(self.scenario_json),
             "settings": json.loads(self.settings_json),
         }
-        with atomic_path(dest) as tmp:
-            np.savez_compressed(
-                tmp,
-                meta=np.array(json.dumps(meta, allow_nan=True)),
-                speeds=self.speeds,
-                amplitudes=self.amplitudes,
-                response_amplitude=self.response_amplitude,
-                mesh_amplitude=self.mesh_amplitude,
-                states=np.asarray(self.states, dtype=str),
-                natural_frequencies=self.natural_frequencies,
-            )
+        arrays = {
+            "meta": np.array(json.dumps(meta, allow_nan=True)),
+            "speeds": self.speeds,
+            "amplitudes": self.amplitudes,
+            "response_amplitude": self.response_amplitude,
+            "mesh_amplitude": self.mesh_amplitude,
+            "states": np.asarray(self.states, dtype=str),
+            "natural_frequencies": self.natural_frequencies,
+        }
+        write_npz(dest, arrays)  # fixed member metadata: the same waterfall, the same bytes
         return dest
 
     @classmethod

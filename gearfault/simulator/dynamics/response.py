@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gearfault.fileio import atomic_path, reading
+from gearfault.fileio import reading, write_npz
 from gearfault.simulator.dynamics.model import DOF_NAMES, N_DOF, N_STATE, STATE_NAMES
 
 __all__ = ["RESPONSE_FORMAT_VERSION", "Response"]
@@ -218,8 +218,7 @@ class Response:
         arrays: dict[str, Any] = {name: getattr(self, name) for name in _ARRAY_FIELDS}
         arrays["parameters_json"] = np.array(self.parameters_json)
         arrays["format_version"] = np.array(RESPONSE_FORMAT_VERSION)
-        with atomic_path(dest) as tmp, open(tmp, "wb") as fh:
-            np.savez_compressed(fh, **arrays)
+        write_npz(dest, arrays)  # fixed member metadata: the same response, the same bytes
         return dest
 
     @classmethod
