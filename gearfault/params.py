@@ -38,6 +38,22 @@ __all__ = [
 ]
 
 
+PARAMETER_UNITS: dict[str, str] = {
+    "speed": "rad/s",
+    "input_torque": "N·m",
+    "backlash": "m",
+    "mean_error": "m",
+    "error_amplitude": "m",
+    "error_phase": "rad",
+    "mesh_damping_ratio": "",
+    "bearing_damping_ratio": "",
+    "crack_depth": "m",
+    "crack_angle": "rad",
+    "crack_tooth": "",
+}
+"""SI unit of every operating field and crack parameter (``""``: dimensionless)."""
+
+
 def rpm_to_rad_per_s(rpm: float) -> float:
     """Convert a speed in r/min to rad/s."""
     return float(rpm) * 2.0 * math.pi / 60.0

@@ -50,7 +50,7 @@ from numpy.typing import NDArray
 from gearfault import __version__
 from gearfault.features.indicators import INDICATOR_NAMES
 from gearfault.fileio import atomic_path, atomic_write_text, sha256_file, write_npz
-from gearfault.params import Crack, GearPair, MeshOptions
+from gearfault.params import PARAMETER_UNITS, Crack, GearPair, MeshOptions
 from gearfault.simulator.labels import PointLabels, is_chaotic, label_points, run_label
 from gearfault.simulator.recipe import (
     NOISE_DIMENSION,
@@ -1339,21 +1339,6 @@ def _counts_line(series: Any, order: Sequence[str]) -> str:
     return "  ".join(f"{k} {int(counts[k])}" for k in keys) or "none"
 
 
-COVERAGE_UNITS = {
-    "speed": "rad/s",
-    "input_torque": "N·m",
-    "backlash": "m",
-    "mean_error": "m",
-    "error_amplitude": "m",
-    "error_phase": "rad",
-    "mesh_damping_ratio": "-",
-    "bearing_damping_ratio": "-",
-    "noise_snr_db": "dB",
-    "crack_depth": "m",
-    "crack_angle": "rad",
-}
-"""Unit of every run-table column that ``dataset info`` reports the coverage of."""
-
 THRESHOLD_UNITS = {
     "lyapunov_threshold": "λ·T_m",
     "lyapunov_sigma": "standard errors",
@@ -1388,7 +1373,8 @@ def _iter_coverage(ds: Dataset) -> Iterator[str]:
             else ds.manifest["recipe"]["sensor"]["snr_db"]
         )
         distinct = np.unique(values).size
-        name = f"{column} [{COVERAGE_UNITS.get(column, '?')}]"
+        unit = "dB" if column == NOISE_DIMENSION else PARAMETER_UNITS.get(column, "?") or "-"
+        name = f"{column} [{unit}]"
         yield (
             f"  {name:<30} min {np.min(values):<12.5g} max {np.max(values):<12.5g} "
             f"distinct {distinct:<6d} design {json.dumps(spec, allow_nan=True)}"

@@ -45,6 +45,7 @@ from numpy.typing import ArrayLike, NDArray
 from gearfault import assumptions as A
 from gearfault.fileio import write_npz
 from gearfault.params import (
+    PARAMETER_UNITS,
     Crack,
     IntegrationOptions,
     Operating,
@@ -79,19 +80,6 @@ CONTINUATIONS: tuple[str, ...] = ("none", "forward", "backward", "both")
 FORMAT = "gearfault.sweep"
 FORMAT_VERSION = 1
 
-_UNITS: dict[str, str] = {
-    "speed": "rad/s",
-    "input_torque": "N·m",
-    "backlash": "m",
-    "mean_error": "m",
-    "error_amplitude": "m",
-    "error_phase": "rad",
-    "mesh_damping_ratio": "",
-    "bearing_damping_ratio": "",
-    "crack_depth": "m",
-    "crack_angle": "rad",
-    "crack_tooth": "",
-}
 _ALIASES: dict[str, str] = {
     "torque": "input_torque",
     "damping_ratio": "mesh_damping_ratio",
@@ -131,7 +119,7 @@ def canonical_parameter(name: str) -> str:
 
 def parameter_unit(name: str) -> str:
     """SI unit of a sweepable parameter ("" for dimensionless)."""
-    return _UNITS.get(canonical_parameter(name), "")
+    return PARAMETER_UNITS.get(canonical_parameter(name), "")
 
 
 def _base_crack(scenario: Scenario) -> Crack:
