@@ -207,10 +207,26 @@ def npz_bytes(arrays: Mapping[str, Any], *, compress: bool = True) -> bytes:
     """
     import io
 
+    buf = io.BytesIO()
+    _write_npz_members(buf, arrays, compress)
+    return buf.getvalue()
+
+
+def write_npz(
+    destination: str | os.PathLike[str], arrays: Mapping[str, Any], *, compress: bool = True
+) -> None:
+    """Write the bytes :func:`npz_bytes` gives to ``destination`` atomically, member by member
+    (the archive is not held in memory)."""
+    with atomic_path(destination) as tmp, open(tmp, "wb") as fh:
+        _write_npz_members(fh, arrays, compress)
+
+
+def _write_npz_members(fileobj: Any, arrays: Mapping[str, Any], compress: bool) -> None:
+    import io
+
     import numpy as np
 
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w") as zf:
+    with zipfile.ZipFile(fileobj, "w") as zf:
         for key in sorted(arrays):
             arr = np.asarray(arrays[key])  # (ascontiguousarray would make a 0-d array 1-d)
             if not arr.flags.c_contiguous:
@@ -227,11 +243,3 @@ def npz_bytes(arrays: Mapping[str, Any], *, compress: bool = True) -> bytes:
                 member = io.BytesIO()
                 np.lib.format.write_array(member, arr, allow_pickle=False)
                 zf.writestr(info, member.getvalue())
-    return buf.getvalue()
-
-
-def write_npz(
-    destination: str | os.PathLike[str], arrays: Mapping[str, Any], *, compress: bool = True
-) -> None:
-    """Write :func:`npz_bytes` of ``arrays`` to ``destination`` atomically."""
-    atomic_write_bytes(destination, npz_bytes(arrays, compress=compress))

@@ -94,6 +94,9 @@ class ParameterError(ValueError):
         self.detail = detail
         super().__init__(f"{_where(owner, name)}{detail}")
 
+    def __reduce__(self) -> tuple[type[ParameterError], tuple[str, str, str]]:
+        return (type(self), (self.owner, self.name, self.detail))
+
     @property
     def key(self) -> str:
         """``owner.name`` (or ``name`` without an owner)."""
@@ -322,9 +325,11 @@ class Gear:
         r_pitch = self.teeth * m_t / 2.0
         r_root = r_pitch - (self.dedendum_coefficient - self.profile_shift) * self.normal_module
         if not self.bore_radius < r_root:
-            raise ValueError(
-                f"Gear.bore_radius = {self.bore_radius:g} m is out of range; it must be below the "
-                f"root radius {r_root:g} m (allowed (0, {r_root:g}) m)"
+            raise ParameterError(
+                "Gear",
+                "bore_radius",
+                f" = {self.bore_radius:g} m is out of range; it must be below the root radius "
+                f"{r_root:g} m (allowed (0, {r_root:g}) m)",
             )
 
     @property

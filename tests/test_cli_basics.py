@@ -24,7 +24,7 @@ def test_bad_value_is_one_line_exit_2(capsys, tmp_path):
     err = capsys.readouterr().err
     assert code == 2
     assert len(err.strip().splitlines()) == 1
-    assert "Crack.depth = 0.006 m" in err and "allowed [0, 0.00456" in err
+    assert "--crack-depth = 0.006 m" in err and "allowed [0, 0.00456" in err
     assert not (tmp_path / "c.toml").exists()
 
 

@@ -589,8 +589,6 @@ def test_a_model_name_with_an_upper_case_suffix_names_the_model(tmp_path, capsys
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["config", "--out", "a.toml", "--crack-tooth", "3"],
-         "--crack-tooth describes the crack, but the crack depth is 0"),
         (["stiffness", "--out", "k.csv", "--crack-angle", "30", "--crack-tooth", "4"],
          "--crack-angle/--crack-tooth describe the crack, but the crack depth is 0"),
         (["stiffness", "--out", "k.csv", "--healthy-root-segment"],
@@ -728,7 +726,7 @@ def test_a_figure_s_side_files_are_checked_with_it(tmp_path, capsys, monkeypatch
     ("argv", "message"),
     [
         (["features", "REC.npz", "--period", "672", "--teeth", "21", "--out", "f.csv",
-          "--delimiter", ";"], "--delimiter apply to CSV recordings; REC.npz is read as .npz"),
+          "--delimiter", ";"], "--delimiter applies to CSV recordings; REC.npz is read as .npz"),
         (["report", "--layout", "--title", "T"], "--layout only prints the layout; drop --title"),
         (["diagnose", "RESP", "--model", "MODEL", "--plot", "p.png", "--max-plots", "3"],
          "--max-plots chooses how many of a dataset's sections are drawn"),
@@ -737,7 +735,7 @@ def test_a_figure_s_side_files_are_checked_with_it(tmp_path, capsys, monkeypatch
         (["evaluate", "--model", "MODEL", "--data", "DATA", "--split", "region:foo"],
          "the design parameters that vary here: speed, input_torque, backlash"),
         (["simulate", "--out", "r.npz", "--stiffness-csv", "SHORT"],
-         "--stiffness-csv SHORT: StiffnessTable: needs at least 8 positions, got 2"),
+         "--stiffness-csv SHORT: needs at least 8 positions, got 2"),
         (["dataset", "generate", "--recipe", "RECIPE", "--out", "SHORT"],
          "--out SHORT: exists and is not a directory"),
         (["config", "--out", "a.weird"], "--out 'a.weird': must end in .toml, .json"),
@@ -786,3 +784,67 @@ def test_a_response_too_short_or_given_to_a_recordings_model_is_explained(
     capsys.readouterr()
     line = _one_line_error(capsys, main(["diagnose", "r3.npz", "--model", "rec.json"]))
     assert "r3.npz is a simulated response (its Poincaré sections); this model (rec.json) " in line
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["simulate", "--out", "r.npz", "--crack-depth", "0.02"],
+         "error: --crack-depth = 0.02 m is out of range for the pinion at crack angle"),
+        (["sweep", "--param", "speed", "--from", "9000", "--to", "10000", "--num", "2", "--out",
+          "s", "--crack-depths", "0.02"], "error: --crack-depths = 0.02 m is out of range for"),
+        (["waterfall", "--from", "9000", "--to", "10000", "--num", "2", "--out", "w",
+          "--crack-depths", "0,1"], "error: --crack-depths = 1 m is out of range"),
+        (["sweep", "--param", "torque", "--from", "-5", "--to", "10", "--num", "2", "--out", "s"],
+         "error: --from/--to of --param torque = -5 N·m is out of range"),
+        (["stiffness", "--out", "k.csv", "--crack-gear", "gear", "--crack-depth", "1e-3"],
+         "error: --crack-gear gear (or [crack].gear = 'gear' in --config): a cracked wheel"),
+        (["sweep", "--param", "backlash", "--from", "0", "--to", "1e-5", "--num", "2", "--out",
+          "s", "--plot", "/dev/null"], "error: --plot '/dev/null': must end in .png, .svg, .pdf"),
+        (["simulate", "--out", "/dev/null"], "error: --out '/dev/null': must end in .npz"),
+        (["config", "--out", "/dev/null"], "error: --out '/dev/null': must end in .toml, .json"),
+    ],
+)  # fmt: skip
+def test_review_findings_are_refused_before_any_work(tmp_path, capsys, monkeypatch, argv, message):
+    """A reviewer's findings on this session's change: depths too deep for the tooth named the
+    library's Crack.depth; waterfall's depths and a typed --param name; a cracked wheel, which
+    no stiffness table of one pinion revolution can hold; devices for figures, responses and
+    configs (whose format is the suffix) passed the check and failed after the work."""
+    if not Path("/dev/null").exists():
+        pytest.skip("no /dev/null")
+    monkeypatch.chdir(tmp_path)
+    assert message in _one_line_error(capsys, main(argv))
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_config_crack_made_invalid_by_a_flag_names_the_file_and_key(
+    tmp_path, capsys, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "c.toml").write_text('[crack]\ndepth = 1e-3\ngear = "gear"\ntooth = 30\n')
+    code = main(["stiffness", "--config", "c.toml", "--crack-gear", "pinion", "--out", "k.csv"])
+    assert _one_line_error(capsys, code) == (
+        "gearfault: error: config file 'c.toml' [crack].tooth = 30 is out of range; allowed "
+        "[0, 20] for the pinion with 21 teeth (with --crack-gear)"
+    )
+    # config keeps crack flags without a depth: a template whose tooth a later depth cracks
+    assert main(["config", "--out", "t.toml", "--crack-tooth", "3"]) == 0
+    from gearfault.config import load_config
+
+    crack = load_config(tmp_path / "t.toml").crack
+    assert crack is not None and (crack.depth, crack.tooth) == (0.0, 3)
+
+
+def test_diagnose_never_writes_over_its_input(tmp_path, capsys):
+    rec = _recording(tmp_path / "rec.csv")
+    before = rec.read_bytes()
+    code = main(["diagnose", str(rec), "--model", str(MODEL), "--csv", str(rec)])
+    assert "would overwrite the input itself" in _one_line_error(capsys, code)
+    assert rec.read_bytes() == before
+
+
+def test_a_model_written_under_an_upper_case_suffix_before_is_still_found(tmp_path):
+    from gearfault.diagnosis.modelfile import model_paths
+
+    (tmp_path / "m.JSON.json").write_text("{}")
+    assert model_paths(tmp_path / "m.JSON") == (tmp_path / "m.JSON.json", tmp_path / "m.JSON.npz")

@@ -76,8 +76,9 @@ def test_partial_sections_keep_defaults(tmp_path):
         ({"crack": {"angle": 0.3}}, "config [crack]: missing required key(s) ['depth']"),
         (
             {"crack": {"depth": 0.009}},
-            "Crack.depth = 0.009 m is out of range for the pinion at crack angle 20°: the crack "
-            "tip would pass the tooth centre line; allowed [0, 0.00456118) m at that angle",
+            "config [crack].depth = 0.009 m is out of range for the pinion at crack angle 20°: "
+            "the crack tip would pass the tooth centre line; allowed [0, 0.00456118) m at that "
+            "angle",
         ),
     ],
 )

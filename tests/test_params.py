@@ -382,3 +382,11 @@ def test_a_bad_value_names_its_owner_field_and_range_so_a_caller_can_rename_it()
         IntegrationOptions(keep_every=0)
     assert info.value.key == "IntegrationOptions.keep_every"
     assert info.value.detail == " = 0 is out of range; allowed [1, 1000000]"
+    import pickle  # (a worker's error may travel between processes)
+
+    back = pickle.loads(pickle.dumps(info.value))
+    assert (back.key, back.detail, str(back)) == (
+        info.value.key,
+        info.value.detail,
+        str(info.value),
+    )

@@ -168,7 +168,7 @@ def test_a_sweep_whose_every_run_failed_exits_2_and_keeps_the_record(tmp_path, c
         f"gearfault: error: every one of the 1 runs failed; their reasons are in {out} "
         "(first ones printed above)"
     ]
-    assert "zero_one=False as well" in captured.out
+    assert "it is switched off as well (zero_one=False)" in captured.out
     assert "note: --speed 10000 was replaced by the swept values" in captured.out
     res = BifurcationResult.load(out / "sweep.npz")  # the failure is recorded, not lost
     assert len(res.failures) == 1 and "zero_one=False" in res.failures[0].failure
@@ -424,4 +424,10 @@ def test_the_same_sweep_writes_the_same_bytes(tmp_path, capsys):
         ("ra.npz", "rb.npz"),
     ):
         assert (tmp_path / first).read_bytes() == (tmp_path / second).read_bytes(), first
+    import zipfile  # numpy.savez stamps in 2 s steps: two quick runs could agree by chance
+
+    for name in ("a/sweep.npz", "wa/waterfall.npz", "ra.npz"):
+        with zipfile.ZipFile(tmp_path / name) as archive:
+            stamps = {info.date_time for info in archive.infolist()}
+        assert stamps == {(1980, 1, 1, 0, 0, 0)}, name
     assert "seconds" not in (tmp_path / "a" / "runs.csv").read_text().splitlines()[0]

@@ -102,6 +102,11 @@ def checked_output_dir(path: str, flag: str = "--out") -> Path:
     return out
 
 
+STREAM_SUFFIXES = (".csv", ".json")
+"""Formats written as plain text whatever the file is called: such an output may be a device
+(``--csv /dev/null``, ``--json /dev/stdout``). Figures, ``.npz`` files and configs take their
+format from the suffix, so they need a file name that has it."""
+
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 """File types every ``--plot`` accepts (matplotlib's Agg, SVG and PDF writers)."""
 
@@ -124,7 +129,8 @@ def checked_output_file(
     if out.is_dir():
         raise ValueError(f"{flag} {str(path)!r}: is a directory, not a file name")
     device = out.exists() and not out.is_file()  # /dev/null, a pipe: written into, not replaced
-    if suffixes is not None and not device and out.suffix.lower() not in suffixes:
+    streamed = device and suffixes is not None and set(suffixes) <= set(STREAM_SUFFIXES)
+    if suffixes is not None and not streamed and out.suffix.lower() not in suffixes:
         raise ValueError(f"{flag} {str(path)!r}: must end in {', '.join(suffixes)}")
     if device:
         if not os.access(out, os.W_OK):
@@ -251,7 +257,7 @@ def check_workers(args: argparse.Namespace) -> None:
         )
 
 
-NO_DEPTH = "the crack depth is 0 (no --crack-depth, and none in --config): give --crack-depth"
+NO_DEPTH = "the crack depth is 0, so no run is cracked: give --crack-depth > 0"
 """Why a single run is uncracked (for :func:`refuse_idle_crack_flags`)."""
 
 
@@ -267,6 +273,21 @@ def refuse_idle_crack_flags(args: argparse.Namespace, cracked: bool, why: str) -
     if given and not cracked:
         verb = "describes" if len(given) == 1 else "describe"
         raise ValueError(f"{'/'.join(given)} {verb} the crack, but {why}")
+
+
+def refuse_cracked_wheel(scenario: Scenario, cracked: bool) -> None:
+    """Refuse a crack on the wheel (``--crack-gear gear``) for a cracked run: its tooth meshes
+    once per wheel revolution, so the stiffness does not repeat over the one pinion revolution
+    a stiffness table spans (the library says so too, naming a Python function)."""
+    crack = scenario.crack
+    if cracked and crack is not None and crack.gear == "gear":
+        raise ValueError(
+            "--crack-gear gear (or [crack].gear = 'gear' in --config): a cracked wheel tooth "
+            "meshes once per wheel revolution, so its mesh stiffness does not repeat over the "
+            "one pinion revolution the command line's stiffness tables and runs use; crack the "
+            "pinion (the Python API computes the wheel's case over the common period: "
+            "gearfault.simulator.mesh.stiffness.mesh_stiffness_over)"
+        )
 
 
 def refuse_unused_config_crack(args: argparse.Namespace, scenario: Scenario, command: str) -> None:
@@ -411,9 +432,11 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
         except ParameterError as exc:
             if exc.owner == "Crack" and exc.name in changes:
                 raise flagged(exc, crack_flags[exc.name]) from exc
-            raise
-        except ValueError as exc:
-            if "depth" in changes:
-                raise flagged(exc, "--crack-depth") from exc
-            raise
+            if exc.owner != "Crack" or not getattr(args, "config", None):
+                raise
+            # the value came from --config and a flag made it invalid (another gear, angle)
+            by = "/".join(crack_flags.values())
+            raise ValueError(
+                f"config file {args.config!r} [crack].{exc.name}{exc.detail} (with {by})"
+            ) from exc
     return scenario

@@ -5,12 +5,10 @@ from __future__ import annotations
 import argparse
 
 from gearfault.cli.common import (
-    NO_DEPTH,
     add_config_argument,
     add_crack_arguments,
     add_operating_arguments,
     check_outputs,
-    refuse_idle_crack_flags,
     scenario_from_args,
 )
 
@@ -30,9 +28,9 @@ def run(args: argparse.Namespace) -> int:
 
     from gearfault.config import dump_config
 
+    # (crack flags without a depth are kept: the file's [crack] then names the tooth, angle and
+    # gear that a later --crack-depth cracks)
     scenario = scenario_from_args(args)
-    cracked = scenario.crack is not None and scenario.crack.depth > 0
-    refuse_idle_crack_flags(args, cracked, NO_DEPTH)
     dump_config(scenario, args.out)
     print(f"wrote {args.out}")
     return 0

@@ -104,8 +104,9 @@ def _run(args: argparse.Namespace) -> int:
 
         kind = recording_format(args.signal)
         if kind != "csv":
+            verb = "applies" if len(csv_only) == 1 else "apply"
             raise ValueError(
-                f"{'/'.join(csv_only)} apply to CSV recordings; {args.signal} is read as .{kind}"
+                f"{'/'.join(csv_only)} {verb} to CSV recordings; {args.signal} is read as .{kind}"
             )
 
     import csv

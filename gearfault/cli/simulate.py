@@ -12,6 +12,7 @@ from gearfault.cli.common import (
     add_operating_arguments,
     check_outputs,
     integration_from_args,
+    refuse_cracked_wheel,
     refuse_idle_crack_flags,
     refuse_overwriting_inputs,
     scenario_from_args,
@@ -86,6 +87,7 @@ def run(args: argparse.Namespace) -> int:
     scenario = scenario_from_args(args)
     cracked = scenario.crack is not None and scenario.crack.depth > 0
     refuse_idle_crack_flags(args, cracked, NO_DEPTH)
+    refuse_cracked_wheel(scenario, cracked)
     if args.strobes_only and args.keep_every is not None:
         raise ValueError(
             "--keep-every thins the stored series, and --strobes-only stores none: drop one"
@@ -106,7 +108,9 @@ def run(args: argparse.Namespace) -> int:
                 args.stiffness_csv, pinion_teeth=scenario.pair.pinion.teeth
             )
         except ValueError as exc:
-            raise ValueError(f"--stiffness-csv {args.stiffness_csv}: {exc}") from exc
+            reason = str(exc).replace("StiffnessTable.stiffness", "the stiffness column")
+            reason = reason.removeprefix("StiffnessTable: ")
+            raise ValueError(f"--stiffness-csv {args.stiffness_csv}: {reason}") from exc
     else:
         table = stiffness_for(scenario.pair, scenario.crack, scenario.mesh)
     response = simulate(

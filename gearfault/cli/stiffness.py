@@ -10,6 +10,7 @@ from gearfault.cli.common import (
     add_config_argument,
     add_crack_arguments,
     check_outputs,
+    refuse_cracked_wheel,
     refuse_idle_crack_flags,
     refuse_overwriting_inputs,
     replaced,
@@ -64,6 +65,7 @@ def run(args: argparse.Namespace) -> int:
     scenario = scenario_from_args(args)
     cracked = scenario.crack is not None and scenario.crack.depth > 0
     refuse_idle_crack_flags(args, cracked, NO_DEPTH)
+    refuse_cracked_wheel(scenario, cracked)
     options = scenario.mesh
     for name in ("slices", "positions_per_mesh_period", "quadrature_points"):
         value = getattr(args, name, None)

@@ -21,8 +21,9 @@ from gearfault.cli.common import (
     check_workers,
     checked_output_dir,
     checked_output_file,
-    flagged,
     integration_from_args,
+    parameter_flags,
+    refuse_cracked_wheel,
     refuse_idle_crack_flags,
     refuse_overwriting_inputs,
     refuse_unused_config_crack,
@@ -212,7 +213,6 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from gearfault.fileio import atomic_paths
-    from gearfault.params import ParameterError
     from gearfault.simulator.sweep import (
         bifurcation_sweep,
         canonical_parameter,
@@ -268,6 +268,7 @@ def run(args: argparse.Namespace) -> int:
         f"every curve is uncracked (--crack-depths {args.crack_depths or '0'}): give a depth "
         "> 0, e.g. --crack-depths 0,3e-3",
     )
+    refuse_cracked_wheel(scenario, name == "crack_depth" or any(d > 0 for d in depths))
     if name in ("crack_angle", "crack_tooth") and not any(d > 0 for d in depths):
         raise ValueError(
             f"--param {name} varies the crack, but every curve is uncracked (--crack-depths "
@@ -285,8 +286,12 @@ def run(args: argparse.Namespace) -> int:
     auto: Literal["auto"] = "auto"
     lyapunov = auto if args.auto_evidence and not args.no_lyapunov else not args.no_lyapunov
     zero_one = auto if args.auto_evidence and not args.no_zero_one else not args.no_zero_one
+    owner, key = resolve_parameter(name)
+    span = "--from/--to" if args.num > 1 else "--from"
+    swept = f"{owner.capitalize()}.{key}"  # (after the depths: a crack_depth sweep's own)
+    flags = {"Crack.depth": "--crack-depths", swept: f"{span} of --param {args.param}"}
     start = time.perf_counter()
-    try:
+    with parameter_flags(flags):  # a swept value or a depth, checked before any run
         result = bifurcation_sweep(
             name,
             values,
@@ -303,14 +308,6 @@ def run(args: argparse.Namespace) -> int:
             scheduler=args.scheduler,
             progress=not args.no_progress,
         )
-    except ParameterError as exc:  # a swept value or a depth, checked before any run
-        owner, key = resolve_parameter(name)
-        if exc.key == f"{owner.capitalize()}.{key}":
-            span = "--from/--to" if args.num > 1 else "--from"
-            raise flagged(exc, f"{span} of --param {name}") from exc
-        if exc.key == "Crack.depth" and name != "crack_depth":
-            raise flagged(exc, "--crack-depths") from exc
-        raise
     elapsed = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)  # only now: a refused sweep leaves nothing behind
     frame = result.to_frame()

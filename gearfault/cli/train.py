@@ -122,7 +122,9 @@ def run(args: argparse.Namespace) -> int:
     """Fit, score the held-out sets, write the model."""
     from gearfault.cli.common import RECORDING_FLAGS, parameter_flags
 
-    flags = {**RECORDING_FLAGS, "eps": "--eps", "false_alarm_rate": "--false-alarm-rate"}
+    own = ("teeth", "window_revolutions", "sideband_spacing")  # the recording flags train has
+    flags = {k: RECORDING_FLAGS[k] for k in own}
+    flags.update({"eps": "--eps", "false_alarm_rate": "--false-alarm-rate"})
     with parameter_flags(flags):
         return _run(args)
 

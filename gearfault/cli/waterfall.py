@@ -14,6 +14,8 @@ from gearfault.cli.common import (
     checked_output_dir,
     checked_output_file,
     integration_from_args,
+    parameter_flags,
+    refuse_cracked_wheel,
     refuse_idle_crack_flags,
     refuse_overwriting_inputs,
     refuse_unused_config_crack,
@@ -118,23 +120,25 @@ def run(args: argparse.Namespace) -> int:
         f"every curve is uncracked (--crack-depths {args.crack_depths}): give a depth > 0, "
         "e.g. --crack-depths 0,4e-3",
     )
+    refuse_cracked_wheel(scenario, any(d > 0 for d in depths))
     out = checked_output_dir(args.out)
     for file_name in ("waterfall.npz", "waterfall.csv"):  # both, before the runs
         checked_output_file(str(out / file_name), "--out")
     start = time.perf_counter()
-    result = waterfall(
-        speeds,
-        samples_per_mesh_period=WATERFALL_SAMPLES_PER_MESH_PERIOD,
-        crack_depths=depths,
-        scenario=scenario,
-        dof=args.dof,
-        max_order=args.max_order,
-        seed=args.seed,
-        backend=args.backend,
-        n_workers=args.workers,
-        scheduler=args.scheduler,
-        progress=not args.no_progress,
-    )
+    with parameter_flags({"Crack.depth": "--crack-depths", "Operating.speed": "--from/--to"}):
+        result = waterfall(
+            speeds,
+            samples_per_mesh_period=WATERFALL_SAMPLES_PER_MESH_PERIOD,
+            crack_depths=depths,
+            scenario=scenario,
+            dof=args.dof,
+            max_order=args.max_order,
+            seed=args.seed,
+            backend=args.backend,
+            n_workers=args.workers,
+            scheduler=args.scheduler,
+            progress=not args.no_progress,
+        )
     elapsed = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)  # only now: a refused waterfall leaves nothing behind
     with atomic_paths(out / "waterfall.npz", out / "waterfall.csv") as (npz_tmp, csv_tmp):

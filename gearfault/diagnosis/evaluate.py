@@ -277,7 +277,7 @@ def make_splits(data: SectionData, spec: str, seed: int = 0) -> list[Split]:
             varying = [c for c in design if c in runs.columns and runs[c].nunique() > 1]
             raise ValueError(
                 f"region:{param}: no runs column {param!r}; the design parameters that vary "
-                f"here: {', '.join(varying)}"
+                f"here: {', '.join(varying) or 'none'}"
             )
         if runs[param].dtype.kind not in "iuf":
             raise ValueError(

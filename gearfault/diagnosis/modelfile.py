@@ -159,6 +159,9 @@ def model_paths(path: str | Path) -> tuple[Path, Path]:
     """``(NAME.json, NAME.npz)`` for ``NAME``, ``NAME.json`` or ``NAME.npz``."""
     p = Path(path)
     if p.suffix.lower() in (".json", ".npz"):
+        legacy = p.with_name(p.name + ".json")  # ``--out m.JSON`` wrote m.JSON.json before
+        if p.suffix not in (".json", ".npz") and legacy.is_file():
+            return legacy, p.with_name(p.name + ".npz")
         p = p.with_suffix("")
     return p.with_name(p.name + ".json"), p.with_name(p.name + ".npz")
 

@@ -934,14 +934,14 @@ def analyse_run(
     # classification
     if not periodic and not use_zero_one and estimate is None:
         why = (
-            "zero_one=False as well"
+            "it is switched off as well (zero_one=False)"
             if zero_one is False
             else f"it needs at least {ZERO_ONE_MIN_STROBES} mesh strobes (got {n_mesh}; record "
             "more revolutions)"
         )
         raise ValueError(
-            "the strobes are not periodic and there is no evidence on chaos: with "
-            f"lyapunov=False the 0–1 test decides, and {why}"
+            "the strobes are not periodic and there is no evidence on chaos: without the "
+            f"Lyapunov exponent (lyapunov=False) the 0–1 test decides, and {why}"
         )
     if (
         not use_zero_one

@@ -503,7 +503,8 @@ class BifurcationResult:
             "continuation": self.continuation,
             "scenario": json.loads(self.scenario_json),
             "settings": json.loads(self.settings_json),
-            "rows": [{k: v for k, v in p.row().items() if k != "seconds"} for p in self.points],
+            # no wall time (the same sweep, the same bytes); the key stays for older readers
+            "rows": [{**p.row(), "seconds": math.nan} for p in self.points],
         }
         arrays: dict[str, np.ndarray] = {
             "meta": np.array(json.dumps(meta, allow_nan=True)),

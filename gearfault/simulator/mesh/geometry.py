@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from gearfault.params import Crack, Gear, GearPair
+from gearfault.params import Crack, Gear, GearPair, ParameterError
 
 __all__ = [
     "PairGeometry",
@@ -157,10 +157,12 @@ def check_crack(pair: GearPair, crack: Crack) -> None:
     gear = pair.member(crack.gear)
     q_max = max_crack_depth(gear, crack.angle)
     if crack.depth >= q_max:
-        raise ValueError(
-            f"Crack.depth = {crack.depth:g} m is out of range for the {crack.gear} at crack angle "
+        raise ParameterError(
+            "Crack",
+            "depth",
+            f" = {crack.depth:g} m is out of range for the {crack.gear} at crack angle "
             f"{math.degrees(crack.angle):.4g}°: the crack tip would pass the tooth centre line; "
-            f"allowed [0, {q_max:.6g}) m at that angle"
+            f"allowed [0, {q_max:.6g}) m at that angle",
         )
 
 
