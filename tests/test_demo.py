@@ -313,22 +313,37 @@ def test_settings_refuse_bad_sizes() -> None:
 def test_demo_refuses_a_directory_of_other_settings(tmp_path: Path) -> None:
     import dataclasses
 
-    from gearfault.report.demo import DemoError, run_demo
+    from gearfault.report.demo import run_demo
 
     quick = DemoSettings.for_mode(True)
     (tmp_path / "run.json").write_text(
         json.dumps({"settings": dataclasses.asdict(quick)}), encoding="utf-8"
     )
-    with pytest.raises(DemoError, match=r"other settings .*quick.*choose another --out"):
+    with pytest.raises(ValueError, match=r"other settings .*quick.*choose another --out"):
         run_demo(tmp_path, settings=DemoSettings.for_mode(False), log=lambda _line: None)
     assert [p.name for p in tmp_path.iterdir()] == ["run.json"]  # nothing written
 
 
 def test_demo_refuses_a_folder_of_other_files(tmp_path: Path) -> None:
     """``--out`` at a folder of the user's own files wrote 20-odd results among them."""
-    from gearfault.report.demo import DemoError, run_demo
+    from gearfault.cli import main
+    from gearfault.report.demo import run_demo
 
     (tmp_path / "notes.txt").write_text("mine", encoding="utf-8")
-    with pytest.raises(DemoError, match=r"is not empty and holds no earlier demo \(no run.json\)"):
+    assert main(["demo", "--quick", "--out", str(tmp_path), "--no-progress"]) == 2  # an output
+    with pytest.raises(ValueError, match=r"is not empty and holds no earlier demo \(no run.json\)"):
         run_demo(tmp_path, settings=DemoSettings.for_mode(True), log=lambda _line: None)
     assert [p.name for p in tmp_path.iterdir()] == ["notes.txt"]  # nothing written
+
+
+def test_quick_and_full_demos_default_to_their_own_directories(tmp_path, monkeypatch):
+    """README's order (``demo --quick`` then ``demo``) met "holds the results of a demo with
+    other settings": both defaulted to ./gearfault-demo."""
+    import gearfault.report.demo as demo_module
+    from gearfault.cli import main
+
+    seen: list[tuple[str, bool]] = []
+    monkeypatch.setattr(demo_module, "run_demo", lambda out, quick, **_: seen.append((out, quick)))
+    monkeypatch.chdir(tmp_path)
+    assert main(["demo", "--quick"]) == 0 and main(["demo"]) == 0
+    assert seen == [("gearfault-demo-quick", True), ("gearfault-demo", False)]

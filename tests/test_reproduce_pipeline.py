@@ -398,3 +398,17 @@ def test_reuse_takes_a_saved_sweep_only_with_its_seed_and_analysis_settings(
     path = old_wf.save(tmp_path / "old_waterfall.npz")
     assert WaterfallResult.load(path).settings == {}
     assert _reusable_waterfall(path, speeds, wf_depths, wf_scen, 0) is None
+
+
+def test_the_c8_explanation_follows_its_failed_checks(quick_run: Path) -> None:
+    """C8's explanation said "the motion at this backlash is not chaotic" whatever failed; on
+    the quick grids both runs are chaotic and only the sideband check fails."""
+    data = Scorecard.load(quick_run / "scorecard.json")
+    c8 = next(c for c in data["claims"] if c["id"] == "C8")
+    checks = c8["numbers"]["checks"]
+    chaotic = checks["healthy chaotic"] and checks["cracked chaotic"]
+    assert ("not chaotic in the model" in c8["explanation"]) == (not chaotic)
+    if chaotic and not checks["sideband level within a factor 2"]:
+        ratio = c8["numbers"]["sideband_level_ratio"]
+        assert f"stand {ratio:.2g}× the healthy ones" in c8["explanation"]
+    assert (c8["verdict"] == "reproduced") == all(checks.values())

@@ -22,9 +22,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Flags of ``gearfault demo``."""
     parser.add_argument(
         "--out",
-        default="gearfault-demo",
+        default=None,
         metavar="DIR",
-        help="results directory (default ./gearfault-demo)",
+        help="results directory (default ./gearfault-demo, with --quick ./gearfault-demo-quick: "
+        "a directory holds the results of one setting)",
     )
     parser.add_argument(
         "--quick",
@@ -45,6 +46,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.workers < 1:
         raise ValueError(f"--workers = {args.workers} is out of range; allowed >= 1")
+    if args.out is None:
+        args.out = "gearfault-demo-quick" if args.quick else "gearfault-demo"
     checked_output_dir(str(args.out))
     try:
         run_demo(args.out, quick=args.quick, workers=args.workers, progress=not args.no_progress)

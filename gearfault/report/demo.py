@@ -463,13 +463,13 @@ def run_demo(
             before = None
         now = {k: v for k, v in dataclasses.asdict(s).items() if k != "workers"}
         changed = sorted(k for k in now if before is not None and before.get(k) != now[k])
-        if changed:  # (the worker count does not change any result)
-            raise DemoError(
+        if changed:  # (the worker count does not change any result); an output refusal: exit 2
+            raise ValueError(
                 f"{root} holds the results of a demo with other settings ({', '.join(changed)}); "
                 "choose another --out or remove that directory"
             )
     if root.is_dir() and not previous.is_file() and any(root.iterdir()):
-        raise DemoError(
+        raise ValueError(
             f"{root} is not empty and holds no earlier demo (no run.json): the demo would mix "
             "its files with others; choose a new or empty --out"
         )

@@ -676,8 +676,16 @@ def claim_c8(
         },
         verdict_from_checks(checks),
         "With a positive exponent the broadband response of the chaotic attractor is much "
-        "larger than the once-per-revolution modulation of the cracked tooth; where a sub-claim "
-        "fails, the motion at this backlash is not chaotic in the model.",
+        "larger than the once-per-revolution modulation of the cracked tooth; "
+        + (
+            "where a sub-claim fails, the motion at this backlash is not chaotic in the model."
+            if not (checks["healthy chaotic"] and checks["cracked chaotic"])
+            else "both motions are chaotic here, but the cracked run's sidebands stand "
+            f"{sb_ratio:.2g}× the healthy ones: over this record the crack's once-per-revolution "
+            "modulation still shows above the chaotic floor."
+            if not checks["sideband level within a factor 2"]
+            else "the two are indistinguishable in the model too."
+        ),
     )
 
 
