@@ -87,6 +87,46 @@ def parse_depths(text: str) -> tuple[float, ...]:
     return depths
 
 
+def execution_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The execution keywords of a sweep or waterfall from :func:`add_execution_arguments`'
+    flags (seed, backend, worker count, scheduler, progress)."""
+    return {
+        "seed": args.seed,
+        "backend": args.backend,
+        "n_workers": args.workers,
+        "scheduler": args.scheduler,
+        "progress": not args.no_progress,
+    }
+
+
+def curve_depths(
+    args: argparse.Namespace,
+    scenario: Any,
+    command: str,
+    default: str,
+    example: str,
+    *,
+    depth_swept: bool = False,
+) -> tuple[float, ...]:
+    """The crack depths [m] of a sweep's or waterfall's curves (``--crack-depths``, else
+    ``default``), after refusing what would drop or ignore a crack: a ``--config`` depth, crack
+    flags when every curve is healthy, a cracked wheel (``example`` is a depth list to
+    suggest)."""
+    if not depth_swept:
+        refuse_unused_config_crack(args, scenario, command)
+    given = args.crack_depths
+    depths = parse_depths(default if given is None else given)
+    cracked = depth_swept or any(d > 0 for d in depths)
+    refuse_idle_crack_flags(
+        args,
+        cracked,
+        f"every curve is uncracked (--crack-depths {given or default}): give a depth > 0, e.g. "
+        f"--crack-depths {example}",
+    )
+    refuse_cracked_wheel(scenario, cracked)
+    return depths
+
+
 def add_execution_arguments(parser: argparse.ArgumentParser) -> None:
     """``--workers``, ``--backend``, ``--scheduler``, ``--no-progress``, ``--seed``."""
     g = parser.add_argument_group("execution")
@@ -259,16 +299,7 @@ def run(args: argparse.Namespace) -> int:
             "--crack-depths gives one curve per depth; with --param crack_depth the depth is "
             "what --from/--to sweep: drop --crack-depths"
         )
-    if name != "crack_depth":
-        refuse_unused_config_crack(args, scenario, "sweep")
-    depths = parse_depths("0" if args.crack_depths is None else args.crack_depths)
-    refuse_idle_crack_flags(
-        args,
-        name == "crack_depth" or any(d > 0 for d in depths),
-        f"every curve is uncracked (--crack-depths {args.crack_depths or '0'}): give a depth "
-        "> 0, e.g. --crack-depths 0,3e-3",
-    )
-    refuse_cracked_wheel(scenario, name == "crack_depth" or any(d > 0 for d in depths))
+    depths = curve_depths(args, scenario, "sweep", "0", "0,3e-3", depth_swept=name == "crack_depth")
     if name in ("crack_angle", "crack_tooth") and not any(d > 0 for d in depths):
         raise ValueError(
             f"--param {name} varies the crack, but every curve is uncracked (--crack-depths "
@@ -302,11 +333,7 @@ def run(args: argparse.Namespace) -> int:
             lyapunov=lyapunov,
             zero_one=zero_one,
             keep_states=args.keep_states,
-            seed=args.seed,
-            backend=args.backend,
-            n_workers=args.workers,
-            scheduler=args.scheduler,
-            progress=not args.no_progress,
+            **execution_options(args),
         )
     elapsed = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)  # only now: a refused sweep leaves nothing behind

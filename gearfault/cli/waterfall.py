@@ -15,10 +15,7 @@ from gearfault.cli.common import (
     checked_output_file,
     integration_from_args,
     parameter_flags,
-    refuse_cracked_wheel,
-    refuse_idle_crack_flags,
     refuse_overwriting_inputs,
-    refuse_unused_config_crack,
     scenario_from_args,
     user_to_si,
 )
@@ -28,7 +25,8 @@ from gearfault.cli.sweep import (
     add_range_arguments,
     all_failed,
     check_num,
-    parse_depths,
+    curve_depths,
+    execution_options,
     swept_flag_note,
 )
 
@@ -112,15 +110,7 @@ def run(args: argparse.Namespace) -> int:
     first = user_to_si("speed", args.start, "--from")
     last = user_to_si("speed", args.stop, "--to") if args.num > 1 else first
     speeds = np.linspace(first, last, args.num)
-    refuse_unused_config_crack(args, scenario, "waterfall")
-    depths = parse_depths("0,4e-3" if args.crack_depths is None else args.crack_depths)
-    refuse_idle_crack_flags(
-        args,
-        any(d > 0 for d in depths),
-        f"every curve is uncracked (--crack-depths {args.crack_depths}): give a depth > 0, "
-        "e.g. --crack-depths 0,4e-3",
-    )
-    refuse_cracked_wheel(scenario, any(d > 0 for d in depths))
+    depths = curve_depths(args, scenario, "waterfall", "0,4e-3", "0,4e-3")
     out = checked_output_dir(args.out)
     for file_name in ("waterfall.npz", "waterfall.csv"):  # both, before the runs
         checked_output_file(str(out / file_name), "--out")
@@ -133,11 +123,7 @@ def run(args: argparse.Namespace) -> int:
             scenario=scenario,
             dof=args.dof,
             max_order=args.max_order,
-            seed=args.seed,
-            backend=args.backend,
-            n_workers=args.workers,
-            scheduler=args.scheduler,
-            progress=not args.no_progress,
+            **execution_options(args),
         )
     elapsed = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)  # only now: a refused waterfall leaves nothing behind
