@@ -116,20 +116,20 @@ def _type_text(annotation: Any) -> str:
     return words.get(annotation, getattr(annotation, "__name__", str(annotation)))
 
 
-def _build(cls: type, data: Any, where: str, base: Any = None) -> Any:
+def _build(cls: type, data: Any, where: str, base: Any = None, source: str = "config") -> Any:
     if not isinstance(data, dict):
-        raise ValueError(f"config [{where}] must be a table of keys, got {type(data).__name__}")
+        raise ValueError(f"{source} [{where}] must be a table of keys, got {type(data).__name__}")
     hints = typing.get_type_hints(cls)
     names = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(data) - names)
     if unknown:
         raise ValueError(
-            f"config [{where}]: unknown key(s) {unknown}; allowed keys are {sorted(names)}"
+            f"{source} [{where}]: unknown key(s) {unknown}; allowed keys are {sorted(names)}"
         )
     for key, value in data.items():
         if not _type_ok(value, hints[key]):
             raise ValueError(
-                f"config [{where}].{key} = {value!r} has the wrong type "
+                f"{source} [{where}].{key} = {value!r} has the wrong type "
                 f"({type(value).__name__}); expected {_type_text(hints[key])}"
             )
     if base is None:
@@ -141,44 +141,54 @@ def _build(cls: type, data: Any, where: str, base: Any = None) -> Any:
             and f.name not in data
         ]
         if missing:
-            raise ValueError(f"config [{where}]: missing required key(s) {missing}")
+            raise ValueError(f"{source} [{where}]: missing required key(s) {missing}")
     try:
         return dataclasses.replace(base, **data) if base is not None else cls(**data)
     except ParameterError as exc:  # name the file's key, not the Python field
         if exc.owner == cls.__name__ and exc.name in data:
-            raise ValueError(f"config [{where}].{exc.name}{exc.detail}") from exc
-        raise
+            raise ValueError(f"{source} [{where}].{exc.name}{exc.detail}") from exc
+        raise ValueError(f"{source} [{where}]: {exc}") from exc
+    except ValueError as exc:  # a check across keys of one section
+        raise ValueError(f"{source} [{where}]: {exc}") from exc
 
 
-def scenario_from_dict(data: dict[str, Any]) -> Scenario:
-    """Build a validated :class:`Scenario` from a nested dict (as read from TOML/JSON)."""
+def scenario_from_dict(data: dict[str, Any], source: str = "config") -> Scenario:
+    """Build a validated :class:`Scenario` from a nested dict (as read from TOML/JSON).
+
+    ``source`` names where the dict came from in every refusal (``config file 'x.toml'``).
+    """
     if not isinstance(data, dict):
-        raise ValueError("config must be a table at top level")
+        raise ValueError(f"{source} must be a table at top level")
     allowed = {"pair", *_SECTIONS}
     unknown = sorted(set(data) - allowed)
     if unknown:
-        raise ValueError(f"config: unknown section(s) {unknown}; allowed are {sorted(allowed)}")
+        raise ValueError(f"{source}: unknown section(s) {unknown}; allowed are {sorted(allowed)}")
     pair_data = data.get("pair", {})
     if not isinstance(pair_data, dict):
-        raise ValueError("config [pair] must be a table with [pair.pinion] and [pair.gear]")
+        raise ValueError(f"{source} [pair] must be a table with [pair.pinion] and [pair.gear]")
     bad = sorted(set(pair_data) - {"pinion", "gear"})
     if bad:
-        raise ValueError(f"config [pair]: unknown key(s) {bad}; allowed are ['gear', 'pinion']")
-    pinion = _build(Gear, pair_data.get("pinion", {}), "pair.pinion", paper_gear("pinion"))
-    gear = _build(Gear, pair_data.get("gear", {}), "pair.gear", paper_gear("gear"))
-    kwargs: dict[str, Any] = {"pair": GearPair(pinion=pinion, gear=gear)}
+        raise ValueError(f"{source} [pair]: unknown key(s) {bad}; allowed are ['gear', 'pinion']")
+    pinion = _build(Gear, pair_data.get("pinion", {}), "pair.pinion", paper_gear("pinion"), source)
+    gear = _build(Gear, pair_data.get("gear", {}), "pair.gear", paper_gear("gear"), source)
+    try:  # (the two gears against each other: module, hand)
+        kwargs: dict[str, Any] = {"pair": GearPair(pinion=pinion, gear=gear)}
+    except ValueError as exc:
+        raise ValueError(f"{source} [pair]: {exc}") from exc
     for name, cls in _SECTIONS.items():
         if name in data:
             if name == "crack":
-                kwargs[name] = _build(cls, data[name], name)
+                kwargs[name] = _build(cls, data[name], name, source=source)
             else:
-                kwargs[name] = _build(cls, data[name], name, cls())
+                kwargs[name] = _build(cls, data[name], name, cls(), source)
     try:
         return Scenario(**kwargs)
     except ParameterError as exc:  # a check across sections (the cracked tooth against the pair)
         if exc.owner == "Crack" and exc.name in data.get("crack", {}):
-            raise ValueError(f"config [crack].{exc.name}{exc.detail}") from exc
-        raise
+            raise ValueError(f"{source} [crack].{exc.name}{exc.detail}") from exc
+        raise ValueError(f"{source}: {exc}") from exc
+    except ValueError as exc:
+        raise ValueError(f"{source}: {exc}") from exc
 
 
 def load_config(path: str | os.PathLike[str]) -> Scenario:
@@ -201,12 +211,7 @@ def load_config(path: str | os.PathLike[str]) -> Scenario:
         raise ValueError(
             f"config file {str(p)!r} is not valid {suffix[1:].upper()}: {exc}"
         ) from exc
-    try:
-        return scenario_from_dict(data)
-    except ValueError as exc:  # name the file: "config [mesh].slices …" → "config file 'x' [mesh]…"
-        text = str(exc)
-        rest = text[len("config") :] if text.startswith("config") else f": {text}"
-        raise ValueError(f"config file {str(p)!r}{rest}") from exc
+    return scenario_from_dict(data, source=f"config file {str(p)!r}")
 
 
 def dump_config(scenario: Scenario, path: str | os.PathLike[str]) -> None:

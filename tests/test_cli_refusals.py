@@ -735,7 +735,7 @@ def test_a_figure_s_side_files_are_checked_with_it(tmp_path, capsys, monkeypatch
         (["evaluate", "--model", "MODEL", "--data", "DATA", "--split", "region:foo"],
          "the design parameters that vary here: speed, input_torque, backlash"),
         (["simulate", "--out", "r.npz", "--stiffness-csv", "SHORT"],
-         "--stiffness-csv SHORT: needs at least 8 positions, got 2"),
+         "--stiffness-csv SHORT: StiffnessTable: needs at least 8 positions, got 2"),
         (["dataset", "generate", "--recipe", "RECIPE", "--out", "SHORT"],
          "--out SHORT: exists and is not a directory"),
         (["config", "--out", "a.weird"], "--out 'a.weird': must end in .toml, .json"),

@@ -107,10 +107,8 @@ def run(args: argparse.Namespace) -> int:
             table = StiffnessTable.from_csv(
                 args.stiffness_csv, pinion_teeth=scenario.pair.pinion.teeth
             )
-        except ValueError as exc:
-            reason = str(exc).replace("StiffnessTable.stiffness", "the stiffness column")
-            reason = reason.removeprefix("StiffnessTable: ")
-            raise ValueError(f"--stiffness-csv {args.stiffness_csv}: {reason}") from exc
+        except ValueError as exc:  # (the table's own checks name the stiffness table)
+            raise ValueError(f"--stiffness-csv {args.stiffness_csv}: {exc}") from exc
     else:
         table = stiffness_for(scenario.pair, scenario.crack, scenario.mesh)
     response = simulate(
