@@ -102,20 +102,6 @@ def _response_section(path: Path, model: Any) -> Any:
     return np.asarray(states)[:, idx]
 
 
-def _is_response_file(path: Path) -> bool:
-    """Whether ``path`` is a response file written by ``gearfault simulate``."""
-    import zipfile
-
-    if path.suffix.lower() != ".npz" or not path.is_file():
-        return False
-    try:
-        with zipfile.ZipFile(path) as archive:
-            names = set(archive.namelist())
-    except (OSError, zipfile.BadZipFile):
-        return False
-    return {"mesh_strobe_state.npy", "parameters_json.npy"} <= names
-
-
 def recording_options_for(
     path: Path, stored: dict[str, Any], args: argparse.Namespace
 ) -> dict[str, Any]:
@@ -240,8 +226,9 @@ def run(args: argparse.Namespace) -> int:
         points = {"labels": d.point_labels.tolist(), "section": groups.tolist()}
     else:
         from gearfault.diagnosis.realdata import recording_windows
+        from gearfault.simulator.dynamics.response import is_response_file
 
-        if _is_response_file(path):
+        if is_response_file(path):
             raise ValueError(
                 f"{path} is a simulated response (its Poincaré sections); this model "
                 f"({model.path.name}) judges windows of recordings: give it a recording, or "

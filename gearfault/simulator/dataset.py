@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import hashlib
 import json
 import math
 import os
@@ -1132,8 +1133,6 @@ def manifest_seal(manifest: dict[str, Any]) -> str:
     threshold or sensor that the parts' checksums cannot show); it is a checksum, not a
     signature: whoever edits the file can also reseal it.
     """
-    import hashlib
-
     body = {k: v for k, v in manifest.items() if k != SEAL}
     text = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=True)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from gearfault.fileio import reading, write_npz
 from gearfault.simulator.dynamics.model import DOF_NAMES, N_DOF, N_STATE, STATE_NAMES
 
-__all__ = ["RESPONSE_FORMAT_VERSION", "Response"]
+__all__ = ["RESPONSE_FORMAT_VERSION", "Response", "is_response_file"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -244,3 +244,18 @@ class Response:
     def field_names(self) -> tuple[str, ...]:
         """Names of the dataclass fields."""
         return tuple(f.name for f in fields(self))
+
+
+def is_response_file(path: str | os.PathLike[str]) -> bool:
+    """Whether ``path`` is an ``.npz`` written by :meth:`Response.save` (it holds every array
+    :meth:`Response.load` needs); False for anything else, readable or not."""
+    import zipfile
+
+    p = Path(path)
+    if p.suffix.lower() != ".npz" or not p.is_file():
+        return False
+    try:
+        with np.load(p, allow_pickle=False) as data:
+            return {*_ARRAY_FIELDS, "parameters_json"} <= set(data.files)
+    except (OSError, ValueError, zipfile.BadZipFile):
+        return False
